@@ -49,7 +49,7 @@ controller_fmu!(
     [V::parameter(
         "c",
         "N.s/m",
-        "Passive damping coefficient",
+        "Passive damping coefficient: force per m/s of v_rel",
         |m| m.law.c,
         |m, x| m.law.c = x
     )
@@ -90,12 +90,12 @@ impl Law for SkyhookOnOff {
 controller_fmu!(
     SkyhookOnOff,
     "SkyhookOnOff",
-    "Two-state skyhook: c_max when v_body*v_rel > 0, else c_min (seed 004 eq. 7)",
+    "Two-state skyhook: c_max when v_body*v_rel > 0, else c_min",
     [
         V::parameter(
             "c_min",
             "N.s/m",
-            "Low damping coefficient",
+            "Low damping coefficient (off state): force per m/s of v_rel",
             |m| m.law.c_min,
             |m, x| m.law.c_min = x
         )
@@ -103,7 +103,7 @@ controller_fmu!(
         V::parameter(
             "c_max",
             "N.s/m",
-            "High damping coefficient",
+            "High damping coefficient (on state): force per m/s of v_rel",
             |m| m.law.c_max,
             |m, x| m.law.c_max = x
         )
@@ -152,12 +152,12 @@ impl Law for SkyhookContinuous {
 controller_fmu!(
     SkyhookContinuous,
     "SkyhookContinuous",
-    "Continuous skyhook: c = c_sky*v_body/v_rel clipped to [c_min, c_max] (seed 004 eq. 6)",
+    "Continuous skyhook: c = c_sky*v_body/v_rel clipped to [c_min, c_max]",
     [
         V::parameter(
             "c_min",
             "N.s/m",
-            "Low damping coefficient",
+            "Low damping coefficient (off state): force per m/s of v_rel",
             |m| m.law.c_min,
             |m, x| m.law.c_min = x
         )
@@ -165,7 +165,7 @@ controller_fmu!(
         V::parameter(
             "c_max",
             "N.s/m",
-            "High damping coefficient",
+            "High damping coefficient (on state): force per m/s of v_rel",
             |m| m.law.c_max,
             |m, x| m.law.c_max = x
         )
@@ -173,7 +173,7 @@ controller_fmu!(
         V::parameter(
             "c_sky",
             "N.s/m",
-            "Skyhook (virtual damper to the sky) coefficient",
+            "Skyhook coefficient: force per m/s of body velocity (a virtual damper to the sky)",
             |m| m.law.c_sky,
             |m, x| m.law.c_sky = x
         )
@@ -226,9 +226,9 @@ controller_fmu!(
     "Groundhook",
     "Groundhook: high damping when v_wheel*v_rel < 0 (on-off, or continuous c_gnd clipped to [c_min, c_max])",
     [
-        V::parameter("c_min", "N.s/m", "Low damping coefficient", |m| m.law.c_min, |m, x| m.law.c_min = x).min(0.0),
-        V::parameter("c_max", "N.s/m", "High damping coefficient", |m| m.law.c_max, |m, x| m.law.c_max = x).min(0.0),
-        V::parameter("c_gnd", "N.s/m", "Groundhook (virtual wheel-to-ground damper) coefficient, continuous mode", |m| m.law.c_gnd, |m, x| m.law.c_gnd = x).min(0.0),
+        V::parameter("c_min", "N.s/m", "Low damping coefficient (off state): force per m/s of v_rel", |m| m.law.c_min, |m, x| m.law.c_min = x).min(0.0),
+        V::parameter("c_max", "N.s/m", "High damping coefficient (on state): force per m/s of v_rel", |m| m.law.c_max, |m, x| m.law.c_max = x).min(0.0),
+        V::parameter("c_gnd", "N.s/m", "Groundhook coefficient (continuous mode): force per m/s of wheel velocity (a virtual damper from the wheel to the ground)", |m| m.law.c_gnd, |m, x| m.law.c_gnd = x).min(0.0),
         V::boolean_parameter("continuous", "Continuous (clipped c_gnd) instead of on-off", |m| m.law.continuous, |m, x| m.law.continuous = x),
     ]
 );
@@ -290,7 +290,7 @@ controller_fmu!(
         V::parameter(
             "c_min",
             "N.s/m",
-            "Low damping coefficient",
+            "Low damping coefficient (off state): force per m/s of v_rel",
             |m| m.law.c_min,
             |m, x| m.law.c_min = x
         )
@@ -298,7 +298,7 @@ controller_fmu!(
         V::parameter(
             "c_max",
             "N.s/m",
-            "High damping coefficient",
+            "High damping coefficient (on state): force per m/s of v_rel",
             |m| m.law.c_max,
             |m, x| m.law.c_max = x
         )
@@ -306,7 +306,7 @@ controller_fmu!(
         V::parameter(
             "g",
             "N.s/m",
-            "Hybrid gain G",
+            "Hybrid gain G: force per m/s of the blended body/wheel velocity",
             |m| m.law.g,
             |m, x| m.law.g = x
         )
@@ -364,7 +364,7 @@ controller_fmu!(
         V::parameter(
             "c_min",
             "N.s/m",
-            "Low damping coefficient",
+            "Low damping coefficient (off state): force per m/s of v_rel",
             |m| m.law.c_min,
             |m, x| m.law.c_min = x
         )
@@ -372,7 +372,7 @@ controller_fmu!(
         V::parameter(
             "c_max",
             "N.s/m",
-            "High damping coefficient",
+            "High damping coefficient (on state): force per m/s of v_rel",
             |m| m.law.c_max,
             |m, x| m.law.c_max = x
         )
@@ -440,7 +440,7 @@ controller_fmu!(
         V::parameter(
             "c_min",
             "N.s/m",
-            "Low damping coefficient",
+            "Low damping coefficient (off state): force per m/s of v_rel",
             |m| m.law.c_min,
             |m, x| m.law.c_min = x
         )
@@ -448,7 +448,7 @@ controller_fmu!(
         V::parameter(
             "c_max",
             "N.s/m",
-            "High damping coefficient",
+            "High damping coefficient (on state): force per m/s of v_rel",
             |m| m.law.c_max,
             |m, x| m.law.c_max = x
         )
@@ -456,7 +456,7 @@ controller_fmu!(
         V::parameter(
             "f_cross",
             "Hz",
-            "Crossover frequency between skyhook and ADD (alpha = 1/(2*pi*f_cross))",
+            "Crossover frequency between skyhook (below) and ADD (above); alpha = 1/(2*pi*f_cross)",
             |m| m.law.f_cross,
             |m, x| m.law.f_cross = x
         )
@@ -532,13 +532,13 @@ impl Law for Balance {
 controller_fmu!(
     Balance,
     "Balance",
-    "Balance logic: cancel the spring force when dissipative (seed 000 eq. 10, seed 001 7.4: X/XV/XVV via b, z1, z2), optional chatter removal",
+    "Balance logic: cancel the suspension spring force when that is dissipative, position (X) and velocity (XV, XVV) feedback via b, z1, z2, optional chatter removal",
     [
-        V::parameter("b", "", "Closed-loop gain b (reciprocal of the assumed friction coefficient; seed 001 7.4)", |m| m.law.b, |m, x| m.law.b = x).min(0.0),
-        V::parameter("mu", "", "Friction coefficient of the damper the demand is realised by (b*mu = 1: full cancellation)", |m| m.law.mu, |m, x| m.law.mu = x).min(0.0),
-        V::parameter("z1", "s", "Velocity feedback gain in the cancelling quadrants (XVV)", |m| m.law.z1, |m, x| m.law.z1 = x).min(0.0),
-        V::parameter("z2", "s", "Velocity feedback gain in the non-cancelling quadrants (XV, XVV)", |m| m.law.z2, |m, x| m.law.z2 = x).min(0.0),
-        V::parameter("k_spring", "N/m", "Spring rate scaling the velocity terms: c = z*k_spring", |m| m.law.k_spring, |m, x| m.law.k_spring = x).min(0.0),
+        V::parameter("b", "", "Closed-loop gain b (dimensionless): the reciprocal of the friction coefficient the law assumes; b*mu = 1 cancels the spring force fully", |m| m.law.b, |m, x| m.law.b = x).min(0.0),
+        V::parameter("mu", "", "Friction coefficient (dimensionless) of the damper that realises the demand (b*mu = 1: full cancellation)", |m| m.law.mu, |m, x| m.law.mu = x).min(0.0),
+        V::parameter("z1", "s", "Velocity feedback time in the cancelling quadrants (XVV): adds -z1*k_spring*v_rel", |m| m.law.z1, |m, x| m.law.z1 = x).min(0.0),
+        V::parameter("z2", "s", "Velocity feedback time in the non-cancelling quadrants (XV, XVV): demand -z2*k_spring*v_rel", |m| m.law.z2, |m, x| m.law.z2 = x).min(0.0),
+        V::parameter("k_spring", "N/m", "Suspension spring rate that turns z1, z2 into damping coefficients c = z*k_spring", |m| m.law.k_spring, |m, x| m.law.k_spring = x).min(0.0),
     ]
 );
 
@@ -609,13 +609,13 @@ impl Law for HybridBalance {
 controller_fmu!(
     HybridBalance,
     "HybridBalance",
-    "Hybrid balance for road damage: cancel the dynamic tyre force when dissipative (seed 001 eqs. 7.11-7.12)",
+    "Hybrid balance for road damage: cancel the dynamic tyre force when that is dissipative, plus a pseudo-viscous term",
     [
-        V::parameter("b_r", "", "Tyre-force cancellation fraction (0.25 .. 1)", |m| m.law.b_r, |m, x| m.law.b_r = x).range(0.0, 1.0),
-        V::parameter("m_u", "kg", "Unsprung mass of the corner", |m| m.law.m_u, |m, x| m.law.m_u = x).min(0.0),
-        V::parameter("b_2", "", "Pseudo-viscous fraction of c_crit, damper on", |m| m.law.b_2, |m, x| m.law.b_2 = x).min(0.0),
-        V::parameter("b_3", "", "Pseudo-viscous fraction of c_crit, damper off", |m| m.law.b_3, |m, x| m.law.b_3 = x).min(0.0),
-        V::parameter("c_crit", "N.s/m", "Critical damping 2*sqrt(k_s*m_sprung) of the corner (default: seed 001 Table 7.4 drive axle, so b_2 = 0.2 gives its c_r = 27627 N.s/m)", |m| m.law.c_crit, |m, x| m.law.c_crit = x).min(0.0),
+        V::parameter("b_r", "", "Fraction (dimensionless, 0..1) of the dynamic tyre force the demand cancels", |m| m.law.b_r, |m, x| m.law.b_r = x).range(0.0, 1.0),
+        V::parameter("m_u", "kg", "Unsprung mass of the corner (estimates the tyre force from f_spring and a_wheel)", |m| m.law.m_u, |m, x| m.law.m_u = x).min(0.0),
+        V::parameter("b_2", "", "Pseudo-viscous damping while on, as a fraction (dimensionless) of c_crit", |m| m.law.b_2, |m, x| m.law.b_2 = x).min(0.0),
+        V::parameter("b_3", "", "Pseudo-viscous damping while off, as a fraction (dimensionless) of c_crit", |m| m.law.b_3, |m, x| m.law.b_3 = x).min(0.0),
+        V::parameter("c_crit", "N.s/m", "Critical damping 2*sqrt(k_s*m_sprung) of the corner: force per m/s of v_rel", |m| m.law.c_crit, |m, x| m.law.c_crit = x).min(0.0),
     ]
 );
 
@@ -672,10 +672,10 @@ impl Law for Fuzzy {
 controller_fmu!(
     Fuzzy,
     "Fuzzy",
-    "Fuzzy damping coefficient from body and relative velocity (seed 003 Table 4.1, 9 rules, centroid)",
+    "Fuzzy damping coefficient from body and relative velocity (9 rules, Mamdani min/max inference, centroid defuzzification)",
     [
-        V::parameter("c_min", "N.s/m", "Damping coefficient of 'Small'", |m| m.law.c_min, |m, x| m.law.c_min = x).min(0.0),
-        V::parameter("c_max", "N.s/m", "Damping coefficient of 'Large'", |m| m.law.c_max, |m, x| m.law.c_max = x).min(0.0),
+        V::parameter("c_min", "N.s/m", "Damping coefficient of the fuzzy output 'Small': force per m/s of v_rel", |m| m.law.c_min, |m, x| m.law.c_min = x).min(0.0),
+        V::parameter("c_max", "N.s/m", "Damping coefficient of the fuzzy output 'Large': force per m/s of v_rel", |m| m.law.c_max, |m, x| m.law.c_max = x).min(0.0),
         V::parameter("v_body_range", "m/s", "Body velocity at which 'Positive'/'Negative' are fully true", |m| m.law.v_body_range, |m, x| m.law.v_body_range = x).min(0.0),
         V::parameter("v_rel_range", "m/s", "Relative velocity at which 'Positive'/'Negative' are fully true", |m| m.law.v_rel_range, |m, x| m.law.v_rel_range = x).min(0.0),
     ]
@@ -736,12 +736,12 @@ impl Law for FuzzyVsc {
 controller_fmu!(
     FuzzyVsc,
     "FuzzyVSC",
-    "Fuzzy variable-structure balance (seed 001 7.5, eqs. 7.4-7.5)",
+    "Fuzzy variable-structure balance: spring-like demand -sign(v_rel)*eta*|deflection|*u, u from fuzzy rules on deflection and v_rel",
     [
         V::parameter(
             "eta",
             "N/m",
-            "Gain eta (proportional to the suspension spring rate)",
+            "Gain eta: demand per metre of deflection (of the order of the suspension spring rate)",
             |m| m.law.eta,
             |m, x| m.law.eta = x
         )
@@ -749,7 +749,7 @@ controller_fmu!(
         V::parameter(
             "x_width",
             "m",
-            "Deflection at which neg/pos are fully true",
+            "Deflection at which the fuzzy sets negative/positive are fully true",
             |m| m.law.x_width,
             |m, x| m.law.x_width = x
         )
@@ -757,7 +757,7 @@ controller_fmu!(
         V::parameter(
             "v_width",
             "m/s",
-            "Relative velocity at which neg/pos are fully true",
+            "Relative velocity at which the fuzzy sets negative/positive are fully true",
             |m| m.law.v_width,
             |m, x| m.law.v_width = x
         )

@@ -149,21 +149,21 @@ impl Describe for FrictionDamper {
         permanent magnet): regularized Coulomb friction -mu*N*sat(v_rel/v_stick), coil lag and \
         transport delay on the current, N_max, residual friction. Force on the body, positive up.";
     const VARIABLES: &'static [Var<Self>] = &[
-        Var::<Self>::parameter("mu", "", "Friction coefficient of the shoes (seed 001 §7.4.3: 0.4)",
+        Var::<Self>::parameter("mu", "", "Friction coefficient of the shoes (dimensionless): friction force per newton of normal force",
             |m| m.mu, |m, x| m.mu = x),
-        Var::<Self>::parameter("k_ni", "N/A", "Normal force per ampere of coil current",
+        Var::<Self>::parameter("k_ni", "N/A", "Normal force the coil adds per ampere of coil current",
             |m| m.k_ni, |m, x| m.k_ni = x),
-        Var::<Self>::parameter("i_max", "A", "Largest coil current", |m| m.i_max, |m, x| m.i_max = x)
+        Var::<Self>::parameter("i_max", "A", "Largest coil current the drive can supply", |m| m.i_max, |m, x| m.i_max = x)
             .min(0.0),
-        Var::<Self>::parameter("n_max", "N", "Largest normal force (limits the current command)",
+        Var::<Self>::parameter("n_max", "N", "Largest normal force on the shoes (limits the current command)",
             |m| m.n_max, |m, x| m.n_max = x),
         Var::<Self>::parameter("n_res", "N", "Normal force of the permanent magnet alone (residual friction mu*n_res)",
             |m| m.n_res, |m, x| m.n_res = x).min(0.0),
-        Var::<Self>::parameter("v_stick", "m/s", "Half width of the stick band of the regularized friction law",
+        Var::<Self>::parameter("v_stick", "m/s", "Half width of the stick band of the regularized friction law: below this |v_rel| the friction force falls linearly to 0",
             |m| m.v_stick, |m, x| m.v_stick = x),
-        Var::<Self>::parameter("tau", "s", "Electrical lag L/R of the coil (first-order, 0 = none)",
+        Var::<Self>::parameter("tau", "s", "Electrical time constant L/R of the coil: first-order lag of the current (0 = none)",
             |m| m.tau, |m, x| m.tau = x),
-        Var::<Self>::parameter("delay", "s", "Transport delay of the drive (seed 000: 10, 20, 30 ms)",
+        Var::<Self>::parameter("delay", "s", "Transport delay of the drive: a current command takes effect this long later (0 = none)",
             |m| m.delay, |m, x| m.delay = x),
         Var::<Self>::input("v_rel", "m/s", "Rate of deflection (positive = extension)",
             |m| m.v_rel, |m, x| m.v_rel = x),

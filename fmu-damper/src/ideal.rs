@@ -85,7 +85,7 @@ impl Describe for IdealVariableDamper {
         Var::<Self>::parameter(
             "c_min",
             "N.s/m",
-            "Lowest damping coefficient (seed 004 Table 2)",
+            "Lowest damping coefficient the damper can be set to: force per m/s of v_rel",
             |m| m.c_min,
             |m, x| m.c_min = x,
         )
@@ -93,7 +93,7 @@ impl Describe for IdealVariableDamper {
         Var::<Self>::parameter(
             "c_max",
             "N.s/m",
-            "Highest damping coefficient (seed 004 Table 2)",
+            "Highest damping coefficient the damper can be set to: force per m/s of v_rel",
             |m| m.c_max,
             |m, x| m.c_max = x,
         )
@@ -101,14 +101,14 @@ impl Describe for IdealVariableDamper {
         Var::<Self>::parameter(
             "tau",
             "s",
-            "Actuator first-order lag time constant (0 = none)",
+            "Time constant of the first-order lag of the actuator on c (0 = none)",
             |m| m.tau,
             |m, x| m.tau = x,
         ),
         Var::<Self>::parameter(
             "delay",
             "s",
-            "Actuator transport delay (0 = none)",
+            "Transport delay of the actuator on c: a command takes effect this long later (0 = none)",
             |m| m.delay,
             |m, x| m.delay = x,
         ),

@@ -586,11 +586,11 @@ macro_rules! mr_table {
     ($($own:expr),* $(,)?) => {
         &[
             $($own,)*
-            Var::<Self>::parameter("i_max", "A", "Largest coil current", |m| m.i_max, |m, x| m.i_max = x)
+            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x)
                 .min(0.0),
-            Var::<Self>::parameter("tau", "s", "Actuator first-order lag on the current (0 = none)",
+            Var::<Self>::parameter("tau", "s", "Time constant of the first-order lag of the coil current (0 = none)",
                 |m| m.tau, |m, x| m.tau = x),
-            Var::<Self>::parameter("delay", "s", "Actuator transport delay (0 = none)",
+            Var::<Self>::parameter("delay", "s", "Transport delay of the current: a command takes effect this long later (0 = none)",
                 |m| m.delay, |m, x| m.delay = x),
             Var::<Self>::boolean_parameter("fail_safe",
                 "Hold the current at 0 A whatever the demand (passive MR damper)",
@@ -624,34 +624,34 @@ macro_rules! mr_table {
 impl Describe for MRDamper {
     const MODEL_IDENTIFIER: &'static str = "MRDamper";
     const DESCRIPTION: &'static str = "MR damper, Bouc-Wen model with shear-thinning viscous and \
-        spring terms (seed 001 eqs. 7.6-7.8, truck study), current-dependent coefficients, inverse \
-        model from force demand to current, actuator delay and lag. Force on the body, positive up.";
+        spring terms, current-dependent coefficients, inverse model from force demand to current, \
+        actuator delay and lag. Force on the body, positive up.";
     const VARIABLES: &'static [Var<Self>] = mr_table![
         Var::<Self>::parameter(
             "gamma",
             "1/m2",
-            "Bouc-Wen gamma (seed 001 Table 7.5, read as 32000 m^-2)",
+            "Bouc-Wen shape coefficient gamma of the hysteretic variable z (per square metre)",
             |m| m.p.gamma,
             |m, x| m.p.gamma = x
         ),
         Var::<Self>::parameter(
             "beta",
             "1/m2",
-            "Bouc-Wen beta (seed 001 Table 7.5, read as 22 m^-2)",
+            "Bouc-Wen shape coefficient beta of the hysteretic variable z (per square metre)",
             |m| m.p.beta,
             |m, x| m.p.beta = x
         ),
         Var::<Self>::parameter(
             "A",
             "",
-            "Bouc-Wen A (seed 001 Table 7.5: 220)",
+            "Bouc-Wen coefficient A (dimensionless): initial rate dz/dx of the hysteretic variable",
             |m| m.p.a,
             |m, x| m.p.a = x
         ),
         Var::<Self>::parameter(
             "n",
             "",
-            "Bouc-Wen exponent (assumed 2, as seed 001 Table 7.1)",
+            "Bouc-Wen exponent n (dimensionless, >= 1): sharpness of the yield transition",
             |m| m.p.n,
             |m, x| m.p.n = x
         )
@@ -659,56 +659,56 @@ impl Describe for MRDamper {
         Var::<Self>::parameter(
             "k",
             "N/m",
-            "Spring (accumulator) stiffness (seed 001 Table 7.5: 2500 N/m)",
+            "Spring (gas accumulator) stiffness: force per metre of deflection",
             |m| m.p.k,
             |m, x| m.p.k = x
         ),
         Var::<Self>::parameter(
             "p",
             "",
-            "Shear-thinning exponent of C(v) (seed 001 Table 7.5: 0.54)",
+            "Shear-thinning exponent p (dimensionless) of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.p,
             |m, x| m.p.p = x
         ),
         Var::<Self>::parameter(
             "v0",
             "m/s",
-            "Shear-thinning velocity 1/a2: C = a1*exp(-(|v|/v0)^p) (assumed)",
+            "Shear-thinning velocity v0 of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.v0,
             |m, x| m.p.v0 = x
         ),
         Var::<Self>::parameter(
             "alpha_0",
             "N/m",
-            "Hysteretic coefficient a at 0 A (assumed; a = alpha_0 + alpha_i*I)",
+            "Hysteretic coefficient at 0 A: force per metre of the hysteretic variable z (a = alpha_0 + alpha_i*I)",
             |m| m.p.alpha_0,
             |m, x| m.p.alpha_0 = x
         ),
         Var::<Self>::parameter(
             "alpha_i",
-            "",
-            "Increase of a per ampere, N/(m.A) (assumed)",
+            "N/(m.A)",
+            "Increase of the hysteretic coefficient per ampere of coil current",
             |m| m.p.alpha_i,
             |m, x| m.p.alpha_i = x
         ),
         Var::<Self>::parameter(
             "c_0",
             "N.s/m",
-            "Post-yield coefficient a1 at 0 A (assumed; a1 = c_0 + c_i*I)",
+            "Viscous (post-yield) coefficient a1 at 0 A: force per m/s of v_rel (a1 = c_0 + c_i*I)",
             |m| m.p.c_0,
             |m, x| m.p.c_0 = x
         ),
         Var::<Self>::parameter(
             "c_i",
-            "",
-            "Increase of a1 per ampere, N.s/(m.A) (assumed)",
+            "N.s/(m.A)",
+            "Increase of the viscous coefficient a1 per ampere of coil current",
             |m| m.p.c_i,
             |m, x| m.p.c_i = x
         ),
         Var::<Self>::parameter(
             "f0",
             "N",
-            "Offset force (0: the plant's static equilibrium holds the static load)",
+            "Constant offset force (0: the plant's static equilibrium already carries the static load)",
             |m| m.p.f0,
             |m, x| m.p.f0 = x
         ),
@@ -724,79 +724,79 @@ impl Describe for MRDamperSpencer {
         Var::<Self>::parameter(
             "c0_a",
             "N.s/m",
-            "Spencer c0a (21.0 N.s/cm)",
+            "Viscous coefficient c0 at 0 A (high-velocity damping): force per m/s",
             |m| m.p.c0_a,
             |m, x| m.p.c0_a = x
         ),
         Var::<Self>::parameter(
             "c0_i",
-            "",
-            "c0 increase per ampere, N.s/(m.A) (3.50 N.s/(cm.V) x 1.125 V/A)",
+            "N.s/(m.A)",
+            "Increase of c0 per ampere of coil current",
             |m| m.p.c0_i,
             |m, x| m.p.c0_i = x
         ),
         Var::<Self>::parameter(
             "k0",
             "N/m",
-            "Spencer k0 (46.9 N/cm)",
+            "Stiffness k0 (large-velocity stiffness): force per metre",
             |m| m.p.k0,
             |m, x| m.p.k0 = x
         ),
         Var::<Self>::parameter(
             "c1_a",
             "N.s/m",
-            "Spencer c1a (283 N.s/cm)",
+            "Viscous coefficient c1 at 0 A (roll-off at low velocity): force per m/s",
             |m| m.p.c1_a,
             |m, x| m.p.c1_a = x
         ),
         Var::<Self>::parameter(
             "c1_i",
-            "",
-            "c1 increase per ampere, N.s/(m.A) (2.95 N.s/(cm.V) x 1.125 V/A)",
+            "N.s/(m.A)",
+            "Increase of c1 per ampere of coil current",
             |m| m.p.c1_i,
             |m, x| m.p.c1_i = x
         ),
         Var::<Self>::parameter(
             "k1",
             "N/m",
-            "Spencer k1 (5.00 N/cm), accumulator",
+            "Accumulator stiffness k1: force per metre of deflection",
             |m| m.p.k1,
             |m, x| m.p.k1 = x
         ),
         Var::<Self>::parameter(
             "alpha_a",
             "N/m",
-            "Spencer alpha_a (140 N/cm)",
+            "Hysteretic coefficient alpha at 0 A: force per metre of the hysteretic variable z",
             |m| m.p.alpha_a,
             |m, x| m.p.alpha_a = x
         ),
         Var::<Self>::parameter(
             "alpha_i",
-            "",
-            "alpha increase per ampere, N/(m.A) (695 N/(cm.V) x 1.125 V/A)",
+            "N/(m.A)",
+            "Increase of alpha per ampere of coil current",
             |m| m.p.alpha_i,
             |m, x| m.p.alpha_i = x
         ),
         Var::<Self>::parameter(
             "gamma",
             "1/m2",
-            "Spencer gamma (363 cm^-2)",
+            "Bouc-Wen shape coefficient gamma of the hysteretic variable z (per square metre)",
             |m| m.p.gamma,
             |m, x| m.p.gamma = x
         ),
         Var::<Self>::parameter(
             "beta",
             "1/m2",
-            "Spencer beta (363 cm^-2)",
+            "Bouc-Wen shape coefficient beta of the hysteretic variable z (per square metre)",
             |m| m.p.beta,
             |m, x| m.p.beta = x
         ),
-        Var::<Self>::parameter("A", "", "Spencer A (301)", |m| m.p.a, |m, x| m.p.a = x),
-        Var::<Self>::parameter("n", "", "Spencer n (2)", |m| m.p.n, |m, x| m.p.n = x).min(1.0),
+        Var::<Self>::parameter("A", "", "Bouc-Wen coefficient A (dimensionless)", |m| m.p.a, |m, x| m.p.a = x),
+        Var::<Self>::parameter("n", "", "Bouc-Wen exponent n (dimensionless, >= 1)", |m| m.p.n, |m, x| m.p.n = x).min(1.0),
         Var::<Self>::parameter(
             "force_scale",
             "",
-            "Force scale from the laboratory damper to the truck damper",
+            "Factor (dimensionless) on every force coefficient: scales the whole force, leaves the hysteresis shape unchanged",
             |m| m.p.force_scale,
             |m, x| m.p.force_scale = x
         )

@@ -55,7 +55,7 @@ impl Describe for ViscousDamper {
         Var::<Self>::parameter(
             "c_rebound",
             "N.s/m",
-            "Damping coefficient in rebound (extension, v_rel > 0)",
+            "Damping coefficient in rebound (extension, v_rel > 0): force per m/s of v_rel",
             |m| m.c_rebound,
             |m, x| m.c_rebound = x,
         )
@@ -63,7 +63,7 @@ impl Describe for ViscousDamper {
         Var::<Self>::parameter(
             "c_bound",
             "N.s/m",
-            "Damping coefficient in bound (compression, v_rel < 0)",
+            "Damping coefficient in bound (compression, v_rel < 0): force per m/s of v_rel",
             |m| m.c_bound,
             |m, x| m.c_bound = x,
         )

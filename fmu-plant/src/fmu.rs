@@ -29,13 +29,13 @@ macro_rules! plant_table {
         &[
             $($prow,)*
             $(
-                par!(concat!($apre, "m_u"), "kg", concat!("Unsprung mass (", $asrc, ")"), $afield.m_u).min(0.0),
-                par!(concat!($apre, "k_s"), "N/m", concat!("Suspension spring stiffness (", $asrc, ")"), $afield.k_s).min(0.0),
-                par!(concat!($apre, "c_bound"), "N.s/m", concat!("Optional passive suspension damping in bound/compression, v_rel < 0 (", $asrc, ")"), $afield.c_bound).min(0.0),
-                par!(concat!($apre, "c_rebound"), "N.s/m", concat!("Optional passive suspension damping in rebound/extension, v_rel > 0 (", $asrc, ")"), $afield.c_rebound).min(0.0),
-                par!(concat!($apre, "F_r"), "N", "Optional constant (Coulomb) suspension friction, F = -F_r*tanh(v_rel/v_eps) (seed 003 section 4.1; 0 = off)", $afield.f_r).min(0.0),
-                par!(concat!($apre, "k_t"), "N/m", concat!("Tyre radial stiffness (", $asrc, ")"), $afield.k_t).min(0.0),
-                par!(concat!($apre, "c_t"), "N.s/m", concat!("Tyre radial damping (", $asrc, ")"), $afield.c_t).min(0.0),
+                par!(concat!($apre, "m_u"), "kg", concat!("Unsprung mass of ", $asrc, ": wheel, tyre, brake and the moving share of the suspension"), $afield.m_u).min(0.0),
+                par!(concat!($apre, "k_s"), "N/m", concat!("Suspension spring stiffness of ", $asrc, ": change of spring force per metre of deflection"), $afield.k_s).min(0.0),
+                par!(concat!($apre, "c_bound"), "N.s/m", concat!("Passive suspension damping of ", $asrc, " in bound (compression, v_rel < 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force"), $afield.c_bound).min(0.0),
+                par!(concat!($apre, "c_rebound"), "N.s/m", concat!("Passive suspension damping of ", $asrc, " in rebound (extension, v_rel > 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force"), $afield.c_rebound).min(0.0),
+                par!(concat!($apre, "F_r"), "N", concat!("Coulomb friction force of the suspension of ", $asrc, ", smoothed as F = -F_r*tanh(v_rel/v_eps); 0 = off"), $afield.f_r).min(0.0),
+                par!(concat!($apre, "k_t"), "N/m", concat!("Tyre radial stiffness of ", $asrc, ": change of tyre force per metre of tyre compression"), $afield.k_t).min(0.0),
+                par!(concat!($apre, "c_t"), "N.s/m", concat!("Tyre radial damping of ", $asrc, ": force per m/s of tyre compression rate"), $afield.c_t).min(0.0),
             )*
             $(
                 Var::input(concat!($cn, ".z_road"), "m", "Road height under this tyre (floor height for the seat), from the static level, positive up",
@@ -62,13 +62,13 @@ macro_rules! plant_table {
             $(
                 Var::output(concat!($tn, ".f_tyre_rms"), "N", "Running RMS of f_tyre_dyn since metrics_start", |m: &Self| m.plant.tyre_metrics[$ti].rms()),
                 Var::output(concat!($tn, ".f_tyre_max"), "N", "Maximum |f_tyre_dyn| since metrics_start", |m: &Self| m.plant.tyre_metrics[$ti].max_abs()),
-                Var::output(concat!($tn, ".damage"), "", "Mean normalised fourth-power tyre force ((static+dynamic)/static)^4 since metrics_start (seed 001 eq. 7.10; 1 = static)", |m: &Self| m.plant.tyre_metrics[$ti].damage()),
+                Var::output(concat!($tn, ".damage"), "", "Road-damage measure (dimensionless): mean of ((static + dynamic tyre force)/static load)^4 since metrics_start (fourth-power law; 1 = static load only)", |m: &Self| m.plant.tyre_metrics[$ti].damage()),
             )*
             $(
                 Var::output(concat!($pn, ".aw"), "m/s2", "Running ISO 2631-1 Wk-weighted RMS vertical acceleration at this measuring point since metrics_start", |m: &Self| m.plant.wk[$pi].rms()),
             )*
             $(
-                Var::calculated_parameter($mn, "Hz", "Undamped natural frequency of the linear model (from M and K), ascending", |m: &Self| m.plant.f_nat[$mi]),
+                Var::calculated_parameter($mn, "Hz", "Undamped natural frequency of the linear model (mass and stiffness matrices, passive dampers ignored), in ascending order", |m: &Self| m.plant.f_nat[$mi]),
             )*
             $($xrow,)*
             Var::boolean_parameter("lift_off", "Tyres may leave the road (a tyre cannot pull); false = linear tyres", |m: &Self| m.plant.lift_off, |m: &mut Self, x| m.plant.lift_off = x),
@@ -84,7 +84,7 @@ macro_rules! plant_table {
     };
 }
 
-/// Struct, `Default` (with the seed defaults, already initialized) and `Model` glue.
+/// Struct, `Default` (with the published defaults, already initialized) and `Model` glue.
 macro_rules! plant_model {
     ($ty:ident, $params:ty, $default:expr) => {
         #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -134,12 +134,13 @@ plant_model!(Seat, SeatParams, SeatParams::default());
 
 impl Describe for QuarterCar {
     const MODEL_IDENTIFIER: &'static str = "QuarterCar";
-    const DESCRIPTION: &'static str = "Quarter car plant (2 DOF: body and wheel), seed 004 eq. (4) and Table 2; controllable damper force as input";
+    const DESCRIPTION: &'static str =
+        "Quarter car plant (2 DOF: body and wheel) with the controllable damper force as input";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m_s", "kg", "Sprung (body) mass; seed 004 Table 2 M = 1280.1 kg (seed 003 Table 5.1 set: 375 kg)", m_s).min(0.0),
+            par!("m_s", "kg", "Sprung (body) mass carried by this corner", m_s).min(0.0),
         ]
-        axles [("", axle, "seed 004 Table 2: m = 89.9 kg, k = 6120 N/m, k_t = 268000 N/m, passive c 0 (controllable range 1910..11400 N.s/m); seed 003 set: 40 kg, 17000 N/m, 980 N.s/m, 170000 N/m")]
+        axles [("", axle, "the corner")]
         corners [("front", 0, 0)]
         tyres [("front", 0)]
         points [("body", 0)]
@@ -152,17 +153,17 @@ impl Describe for QuarterCar {
 
 impl Describe for HalfCar {
     const MODEL_IDENTIFIER: &'static str = "HalfCar";
-    const DESCRIPTION: &'static str = "Pitch-plane half car plant (4 DOF: heave, pitch, front and rear wheel), seed 003 section 4.1.2 and Table 5.1, optional suspension friction F_r";
+    const DESCRIPTION: &'static str = "Pitch-plane half car plant (4 DOF: heave, pitch, front and rear wheel), optional suspension friction F_r";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m", "kg", "Sprung mass (half the vehicle), seed 003 Table 5.1: 600 kg", m).min(0.0),
-            par!("I_pitch", "kg.m2", "Pitch inertia about the CG, seed 003 Table 5.1: 2700 kg.m2", i_pitch).min(0.0),
-            par!("a", "m", "Distance CG to front axle (L1), seed 003 Table 5.1: 1.5 m", a),
-            par!("b", "m", "Distance CG to rear axle (L2), seed 003 Table 5.1: 2.5 m", b),
+            par!("m", "kg", "Sprung mass of the half vehicle (one side of the body)", m).min(0.0),
+            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the sprung mass about its centre of gravity (CG)", i_pitch).min(0.0),
+            par!("a", "m", "Horizontal distance from the CG to the front axle", a),
+            par!("b", "m", "Horizontal distance from the CG to the rear axle", b),
         ]
         axles [
-            ("front.", front, "seed 003 Table 5.1: 40 kg, 17000 N/m, 170000 N/m; passive damper 980 N.s/m in the seed, 0 by default"),
-            ("rear.", rear, "seed 003 Table 5.1: 40 kg, 17000 N/m, 170000 N/m; passive damper 980 N.s/m in the seed, 0 by default"),
+            ("front.", front, "the front axle"),
+            ("rear.", rear, "the rear axle"),
         ]
         corners [("front", 0, 0), ("rear", 1, 1)]
         tyres [("front", 0), ("rear", 1)]
@@ -177,24 +178,25 @@ impl Describe for HalfCar {
 
 impl Describe for Motorcycle {
     const MODEL_IDENTIFIER: &'static str = "Motorcycle";
-    const DESCRIPTION: &'static str = "Motorcycle plant (4 DOF: heave, pitch, front and rear wheel), seed 000 eqs. (3)-(8); parameters of Sharp's 1994 motorcycle";
+    const DESCRIPTION: &'static str =
+        "Motorcycle plant (4 DOF: heave, pitch, front and rear wheel) with rider";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m", "kg", "Sprung mass with rider (Sharp 1994 set: 250 kg)", m).min(0.0),
-            par!("I_pitch", "kg.m2", "Pitch inertia about the CG; default computed m*a*b = 143.3 kg.m2 (mass over the axles, see README)", i_pitch).min(0.0),
-            par!("a", "m", "Distance CG to front axle (Sharp 1994 set: 0.907 m)", a),
-            par!("b", "m", "Distance CG to rear axle (wheelbase 1.539 m - 0.907 m = 0.632 m)", b),
+            par!("m", "kg", "Sprung mass including the rider", m).min(0.0),
+            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the sprung mass (with rider) about its centre of gravity (CG)", i_pitch).min(0.0),
+            par!("a", "m", "Horizontal distance from the CG to the front wheel axle", a),
+            par!("b", "m", "Horizontal distance from the CG to the rear wheel axle", b),
         ]
         axles [
-            ("front.", front, "Sharp 1994 set: 43 kg, fork 9000 N/m (passive 550 N.s/m, 0 by default), tyre k1 = 115 kN/m, c1 = 0"),
-            ("rear.", rear, "Sharp 1994 set: 26 kg, 25700 N/m (passive 1100 N.s/m, 0 by default), tyre k2 = 170 kN/m, c2 = 0"),
+            ("front.", front, "the front wheel (fork)"),
+            ("rear.", rear, "the rear wheel (swing arm)"),
         ]
         corners [("front", 0, 0), ("rear", 1, 1)]
         tyres [("front", 0), ("rear", 1)]
         points [("cg", 0), ("front", 1), ("rear", 2)]
         modes [("f_n1", 0), ("f_n2", 1), ("f_n3", 2), ("f_n4", 3)]
         extra [
-            Var::output("cg.a", "m/s2", "Heave acceleration at the CG (seed 000 measuring point)", |m: &Self| m.plant.acc[0]),
+            Var::output("cg.a", "m/s2", "Heave acceleration at the CG (the rider's comfort measuring point)", |m: &Self| m.plant.acc[0]),
             Var::output("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", |m: &Self| m.plant.qdd[1]),
         ]
     };
@@ -202,20 +204,20 @@ impl Describe for Motorcycle {
 
 impl Describe for FullCar {
     const MODEL_IDENTIFIER: &'static str = "FullCar";
-    const DESCRIPTION: &'static str = "Full car plant (7 DOF: heave, pitch, roll, four wheels), equations of seed 002 re-derived (see README)";
+    const DESCRIPTION: &'static str = "Full car plant (7 DOF: heave, pitch, roll, four wheels)";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m", "kg", "Sprung mass (seed 003 Table 5.1 vehicle: 2 x 600 kg)", m).min(0.0),
-            par!("I_pitch", "kg.m2", "Pitch inertia about the CG (2 x 2700 kg.m2)", i_pitch).min(0.0),
-            par!("I_roll", "kg.m2", "Roll inertia about the CG (assumed 1200 kg x (0.6 m)^2)", i_roll).min(0.0),
-            par!("a", "m", "Distance CG to front axle (1.5 m)", a),
-            par!("b", "m", "Distance CG to rear axle (2.5 m)", b),
-            par!("track_f", "m", "Front track width (assumed 1.5 m)", track_f).min(0.0),
-            par!("track_r", "m", "Rear track width (assumed 1.5 m)", track_r).min(0.0),
+            par!("m", "kg", "Sprung (body) mass of the whole vehicle", m).min(0.0),
+            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the body about its centre of gravity (CG)", i_pitch).min(0.0),
+            par!("I_roll", "kg.m2", "Roll moment of inertia of the body about the longitudinal axis through the CG", i_roll).min(0.0),
+            par!("a", "m", "Horizontal distance from the CG to the front axle", a),
+            par!("b", "m", "Horizontal distance from the CG to the rear axle", b),
+            par!("track_f", "m", "Front track width: lateral distance between the front wheel centres", track_f).min(0.0),
+            par!("track_r", "m", "Rear track width: lateral distance between the rear wheel centres", track_r).min(0.0),
         ]
         axles [
-            ("front.", front, "both front corners; seed 003 Table 5.1: 40 kg, 17000 N/m, 170000 N/m, passive 980 N.s/m in the seed, 0 by default"),
-            ("rear.", rear, "both rear corners; seed 003 Table 5.1: 40 kg, 17000 N/m, 170000 N/m, passive 980 N.s/m in the seed, 0 by default"),
+            ("front.", front, "each front corner (fl and fr)"),
+            ("rear.", rear, "each rear corner (rl and rr)"),
         ]
         corners [("fl", 0, 0), ("fr", 1, 1), ("rl", 2, 2), ("rr", 3, 3)]
         tyres [("fl", 0), ("fr", 1), ("rl", 2), ("rr", 3)]
@@ -241,25 +243,26 @@ fn truck_bench(m: &HalfTruck, corner: usize, zeta: f64) -> f64 {
 
 impl Describe for HalfTruck {
     const MODEL_IDENTIFIER: &'static str = "HalfTruck";
-    const DESCRIPTION: &'static str = "Tractor-semitrailer half truck plant (7 DOF, 3 axles, articulated), seed 001 section 7.6.2 and Table 7.4";
+    const DESCRIPTION: &'static str =
+        "Tractor-semitrailer half truck plant (7 DOF, 3 axles, articulated)";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m_c", "kg", "Tractor chassis mass (Table 7.4: 4400 kg)", m_c).min(0.0),
-            par!("J_c", "kg.m2", "Tractor pitch inertia (18311 kg.m2)", j_c).min(0.0),
-            par!("m_t", "kg", "Trailer chassis mass, laden (12500 kg)", m_t).min(0.0),
-            par!("J_t", "kg.m2", "Trailer pitch inertia (251900 kg.m2)", j_t).min(0.0),
-            par!("l1", "m", "Steer axle to tractor CG (1.2 m)", l1),
-            par!("l2", "m", "Tractor CG to drive axle (4.8 m)", l2),
-            par!("l4", "m", "Tractor CG to articulation point, rearwards (4.134 m)", l4),
-            par!("l5", "m", "Articulation point to trailer CG (6.973 m)", l5),
-            par!("l6", "m", "Trailer CG to trailer axle (4 m)", l6),
-            par!("k5", "N/m", "Stiffness of the articulated connection (20 MN/m)", k5).min(0.0),
-            par!("c5", "N.s/m", "Damping of the articulated connection (200 kN.s/m)", c5).min(0.0),
+            par!("m_c", "kg", "Tractor chassis (sprung) mass", m_c).min(0.0),
+            par!("J_c", "kg.m2", "Pitch moment of inertia of the tractor chassis about its centre of gravity (CG)", j_c).min(0.0),
+            par!("m_t", "kg", "Semitrailer chassis (sprung) mass, laden", m_t).min(0.0),
+            par!("J_t", "kg.m2", "Pitch moment of inertia of the laden semitrailer chassis about its CG", j_t).min(0.0),
+            par!("l1", "m", "Horizontal distance from the steer axle to the tractor CG", l1),
+            par!("l2", "m", "Horizontal distance from the tractor CG to the drive axle", l2),
+            par!("l4", "m", "Horizontal distance from the tractor CG rearwards to the articulation point (fifth wheel)", l4),
+            par!("l5", "m", "Horizontal distance from the articulation point to the semitrailer CG", l5),
+            par!("l6", "m", "Horizontal distance from the semitrailer CG to the trailer axle", l6),
+            par!("k5", "N/m", "Vertical stiffness of the articulated connection (fifth wheel): force per metre of relative displacement", k5).min(0.0),
+            par!("c5", "N.s/m", "Vertical damping of the articulated connection (fifth wheel): force per m/s of relative velocity", c5).min(0.0),
         ]
         axles [
-            ("steer.", steer, "Table 7.4: 270 kg, k_f = 300 kN/m, passive c_f = 10 kN.s/m, k_tf = 847 kN/m"),
-            ("drive.", drive, "Table 7.4: 520 kg, k_r = 967430 N/m, passive c_r = 27627 N.s/m in the seed (0 by default), k_tr = 2 MN/m"),
-            ("trailer.", trailer, "Table 7.4: 340 kg, k_t = 155800 N/m, passive c_t = 44506 N.s/m in the seed (0 by default), k_tt = 2 MN/m"),
+            ("steer.", steer, "the steer axle"),
+            ("drive.", drive, "the drive axle"),
+            ("trailer.", trailer, "the trailer axle"),
         ]
         corners [("steer", 0), ("drive", 1, 0), ("trailer", 2, 1)]
         tyres [("steer", 0), ("drive", 1), ("trailer", 2)]
@@ -271,30 +274,30 @@ impl Describe for HalfTruck {
             Var::output("semitrailer.a", "m/s2", "Trailer chassis heave acceleration at its CG", |m: &Self| m.plant.acc[1]),
             Var::output("semitrailer.a_pitch", "rad/s2", "Trailer chassis pitch acceleration (nose up)", |m: &Self| m.plant.qdd[3]),
             Var::calculated_parameter("fifth_wheel.static_load", "N", "Static load the trailer puts on the fifth wheel", |m: &Self| m.plant.mech.elems[TRUCK_ARTICULATION].preload),
-            Var::calculated_parameter("drive.c_bound_benchmark", "N.s/m", "Benchmark passive bound damping, damping ratio 0.15 (seed 001 section 7.6.2)", |m: &Self| truck_bench(m, 1, 0.15)),
-            Var::calculated_parameter("drive.c_rebound_benchmark", "N.s/m", "Benchmark passive rebound damping, damping ratio 0.35", |m: &Self| truck_bench(m, 1, 0.35)),
-            Var::calculated_parameter("trailer.c_bound_benchmark", "N.s/m", "Benchmark passive bound damping, damping ratio 0.15", |m: &Self| truck_bench(m, 2, 0.15)),
-            Var::calculated_parameter("trailer.c_rebound_benchmark", "N.s/m", "Benchmark passive rebound damping, damping ratio 0.35", |m: &Self| truck_bench(m, 2, 0.35)),
+            Var::calculated_parameter("drive.c_bound_benchmark", "N.s/m", "Benchmark passive bound damping of the drive axle: damping ratio 0.15 of its critical damping 2*sqrt(k_s*m_corner)", |m: &Self| truck_bench(m, 1, 0.15)),
+            Var::calculated_parameter("drive.c_rebound_benchmark", "N.s/m", "Benchmark passive rebound damping of the drive axle: damping ratio 0.35", |m: &Self| truck_bench(m, 1, 0.35)),
+            Var::calculated_parameter("trailer.c_bound_benchmark", "N.s/m", "Benchmark passive bound damping of the trailer axle: damping ratio 0.15 of its critical damping 2*sqrt(k_s*m_corner)", |m: &Self| truck_bench(m, 2, 0.15)),
+            Var::calculated_parameter("trailer.c_rebound_benchmark", "N.s/m", "Benchmark passive rebound damping of the trailer axle: damping ratio 0.35", |m: &Self| truck_bench(m, 2, 0.35)),
         ]
     };
 }
 
 impl Describe for Seat {
     const MODEL_IDENTIFIER: &'static str = "Seat";
-    const DESCRIPTION: &'static str = "Seat suspension with seated body (3 DOF, base-excited by the floor), seed 001 section 7.5 eq. (7.2) and Table 7.1";
+    const DESCRIPTION: &'static str = "Seat suspension with a seated occupant (3 DOF: seat frame, upper and lower body mass), excited by the floor";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m1", "kg", "Seat (frame) mass, Table 7.1: 6 kg", m1).min(0.0),
-            par!("m2", "kg", "Body upper mass, Table 7.1: 33.4 kg", m2).min(0.0),
-            par!("m3", "kg", "Body lower mass, Table 7.1: 10.7 kg", m3).min(0.0),
-            par!("K1", "N/m", "Seat suspension stiffness, Table 7.1: 4500 N/m", k1).min(0.0),
-            par!("seat.c_bound", "N.s/m", "Optional passive seat damping in compression (Table 7.1 passive B1 = 180 N.s/m; 0 by default)", c_bound).min(0.0),
-            par!("seat.c_rebound", "N.s/m", "Optional passive seat damping in extension (Table 7.1 passive B1 = 180 N.s/m; 0 by default)", c_rebound).min(0.0),
-            par!("seat.F_r", "N", "Optional seat suspension Coulomb friction (0 = off)", f_r).min(0.0),
-            par!("K2", "N/m", "Body upper stiffness, Table 7.1: 35776 N/m", k2).min(0.0),
-            par!("B2", "N.s/m", "Body upper damping, Table 7.1: 761 N.s/m", b2).min(0.0),
-            par!("K3", "N/m", "Body lower stiffness, Table 7.1: 38374 N/m", k3).min(0.0),
-            par!("B3", "N.s/m", "Body lower damping, Table 7.1: 458 N.s/m", b3).min(0.0),
+            par!("m1", "kg", "Seat frame mass (moves on the seat suspension)", m1).min(0.0),
+            par!("m2", "kg", "Upper body mass of the seated occupant, coupled to the seat frame by K2, B2", m2).min(0.0),
+            par!("m3", "kg", "Lower body mass of the seated occupant, coupled to the seat frame by K3, B3", m3).min(0.0),
+            par!("K1", "N/m", "Seat suspension stiffness: change of spring force per metre of seat deflection", k1).min(0.0),
+            par!("seat.c_bound", "N.s/m", "Passive seat suspension damping in compression (v_rel < 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force", c_bound).min(0.0),
+            par!("seat.c_rebound", "N.s/m", "Passive seat suspension damping in extension (v_rel > 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force", c_rebound).min(0.0),
+            par!("seat.F_r", "N", "Coulomb friction force of the seat suspension, smoothed as -F_r*tanh(v_rel/v_eps); 0 = off", f_r).min(0.0),
+            par!("K2", "N/m", "Stiffness between the upper body mass and the seat frame: force per metre of relative displacement", k2).min(0.0),
+            par!("B2", "N.s/m", "Damping between the upper body mass and the seat frame: force per m/s of relative velocity", b2).min(0.0),
+            par!("K3", "N/m", "Stiffness between the lower body mass and the seat frame: force per metre of relative displacement", k3).min(0.0),
+            par!("B3", "N.s/m", "Damping between the lower body mass and the seat frame: force per m/s of relative velocity", b3).min(0.0),
         ]
         axles []
         corners [("seat", 0, 0)]

@@ -381,7 +381,7 @@ impl Describe for Road {
         ),
         Var::<Self>::integer_parameter(
             "seed",
-            "Random seed of iso8608, iso8608_filter, wong and noise (same seed = same road)",
+            "Random seed of the iso8608, iso8608_filter, wong and noise profiles (same seed = same road)",
             |m| m.seed,
             |m, x| m.seed = x,
         ),
@@ -432,8 +432,8 @@ impl Describe for Road {
         Var::<Self>::parameter(
             "wong.Csp",
             "",
-            "Wong PSD S(n) = Csp*n^-N, n in cycles/m, S in m2/(cycles/m); smooth highway \
-             4.8e-7, highway with gravel 4.4e-6",
+            "Level Csp of the Wong road PSD S(n) = Csp*n^-N (n in cycles/m, S in m2/(cycles/m); \
+             Csp in the unit that makes S so); smooth highway 4.8e-7, highway with gravel 4.4e-6",
             |m| m.wong_csp,
             |m, x| m.wong_csp = x,
         )
@@ -441,7 +441,7 @@ impl Describe for Road {
         Var::<Self>::parameter(
             "wong.N",
             "",
-            "Wong PSD exponent N (2.1 for both highways)",
+            "Exponent N (dimensionless) of the Wong road PSD (2.1 for both highway surfaces)",
             |m| m.wong_n,
             |m, x| m.wong_n = x,
         )
@@ -449,7 +449,7 @@ impl Describe for Road {
         Var::<Self>::parameter(
             "bump.height",
             "m",
-            "Height of the bump / depth of the pothole (> 0; eq. 7.13 a = -height / +depth)",
+            "Height of the bump or depth of the pothole (> 0)",
             |m| m.bump_height,
             |m, x| m.bump_height = x,
         )
@@ -457,7 +457,7 @@ impl Describe for Road {
         Var::<Self>::parameter(
             "bump.width",
             "m",
-            "Length of the bump/pothole along the road (eq. 7.13 b)",
+            "Length of the bump or pothole along the road",
             |m| m.bump_width,
             |m, x| m.bump_width = x,
         )

@@ -94,7 +94,31 @@ pub fn documentation_html<M: Describe>() -> String {
             escape(r.description)
         ));
     }
-    out.push_str("</table>\n</body>\n</html>\n");
+    out.push_str("</table>\n");
+    let notes: Vec<&str> = M::NOTES
+        .split("\n\n")
+        .map(str::trim)
+        .filter(|p| !p.is_empty())
+        .collect();
+    if !notes.is_empty() {
+        out.push_str("<h2>Defaults and sources</h2>\n");
+        for p in notes {
+            out.push_str(&format!("<p>{}</p>\n", escape(p)));
+        }
+    }
+    let cited = crate::references::cited_in(&format!("{} {}", M::DESCRIPTION, M::NOTES));
+    if !cited.is_empty() {
+        out.push_str("<h2>References</h2>\n<ul>\n");
+        for r in cited {
+            out.push_str(&format!(
+                "<li>[{}] {}</li>\n",
+                escape(r.key),
+                escape(r.text)
+            ));
+        }
+        out.push_str("</ul>\n");
+    }
+    out.push_str("</body>\n</html>\n");
     out
 }
 

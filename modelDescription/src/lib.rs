@@ -5,6 +5,7 @@
 //! here; the FMI layer (`fmi-cs`) dispatches `fmi2Get*/fmi2Set*` through the same rows.
 
 mod html;
+pub mod references;
 pub mod units;
 mod var;
 mod xml;
@@ -26,6 +27,10 @@ pub trait Describe: Default + 'static {
     /// `modelIdentifier` and `modelName`: also the `.fmu` and shared-library file name.
     const MODEL_IDENTIFIER: &'static str;
     const DESCRIPTION: &'static str;
+    /// Notes for the model's `documentation/index.html`: where the defaults come from, the
+    /// assumptions, the publications cited. Plain text; a blank line starts a paragraph.
+    /// Kept out of the variable descriptions, which a tool shows in its parameter dialog.
+    const NOTES: &'static str = "";
     const VARIABLES: &'static [Var<Self>];
     const DEFAULT_EXPERIMENT: Experiment = Experiment {
         start_time: 0.0,

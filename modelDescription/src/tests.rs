@@ -11,6 +11,7 @@ struct Toy {
 impl Describe for Toy {
     const MODEL_IDENTIFIER: &'static str = "Toy";
     const DESCRIPTION: &'static str = "A <toy> & \"friends\"";
+    const NOTES: &'static str = "Default c from <a> & b.\n\n  Second paragraph [Zamahsari 2010].\n";
     const VARIABLES: &'static [Var<Self>] = &[
         Var::parameter("c", "N.s/m", "damping", |m: &Toy| m.c, |m, x| m.c = x).min(0.0),
         Var::input("v_rel", "m/s", "relative velocity", |m| m.v, |m, x| m.v = x),
@@ -165,4 +166,44 @@ fn documentation_lists_every_variable() {
         assert!(html.contains(&format!("<code>{}</code>", v.name)));
     }
     assert!(variables_markdown::<Toy>().lines().count() == 2 + Toy::VARIABLES.len());
+}
+
+#[test]
+fn documentation_carries_the_notes_as_escaped_paragraphs() {
+    let html = documentation_html::<Toy>();
+    assert!(html.contains(
+        "<h2>Defaults and sources</h2>\n<p>Default c from &lt;a&gt; &amp; b.</p>\n<p>Second paragraph [Zamahsari 2010].</p>\n"
+    ));
+    // The notes are documentation only: the model description (and so the GUID) is the
+    // same with or without them.
+    assert!(!model_description_xml::<Toy>().contains("Second paragraph"));
+    assert!(!documentation_html::<Toy2>().contains("<h2>"));
+    // The cited key brings its full reference, and only the cited one.
+    assert!(html.contains("<h2>References</h2>\n<ul>\n<li>[Zamahsari 2010] Mohamad Haniff bin Zamahsari, &quot;Studies"));
+    assert_eq!(html.matches("<li>").count(), 1);
+}
+
+#[test]
+fn references_have_distinct_keys_and_end_as_sentences() {
+    use crate::references::REFERENCES;
+    for (i, r) in REFERENCES.iter().enumerate() {
+        assert!(
+            REFERENCES[..i].iter().all(|q| q.key != r.key),
+            "{} twice",
+            r.key
+        );
+        assert!(r.text.ends_with('.'), "{}", r.key);
+    }
+}
+
+#[test]
+fn readme_lists_every_reference_as_the_table_gives_it() {
+    let readme = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../README.md"))
+        .expect("the workspace README");
+    let flat = |s: &str| s.split_whitespace().collect::<Vec<_>>().join(" ");
+    let readme = flat(&readme);
+    for r in crate::references::REFERENCES {
+        let entry = flat(&format!("- [{}] {}", r.key, r.text));
+        assert!(readme.contains(&entry), "README lacks: {entry}");
+    }
 }
