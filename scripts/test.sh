@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # All the tests: format and lint, Rust (unit, closed-form physics, FMI conformance through
 # the C ABI), packaging of dist/*.fmu, and the FMPy-driven Python tests (reference systems
-# against the seeds, libcosim interoperability included).
+# against the publications, libcosim interoperability included).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/python-env.sh

@@ -49,7 +49,7 @@ def quarter_car_h(ms, mu, ks, kt, c, f):
 
 
 def test_quarter_car_transmissibility_through_fmpy():
-    # seed 003 Table 5.1 set, passive damper 980 N.s/m; body acceleration amplitude
+    # [Zamahsari 2010] Table 5.1 set, passive damper 980 N.s/m; body acceleration amplitude
     # = w^2 |H| * road amplitude at steady state.
     p = dict(m_s=375.0, m_u=40.0, k_s=17000.0, k_t=170000.0, c_bound=980.0, c_rebound=980.0)
     for f in [1.0, 4.0]:
@@ -145,7 +145,7 @@ def test_bad_parameter_is_refused_at_initialization(name, param, value, capfd):
 
 
 def test_road_to_motorcycle_cosimulation():
-    """Road FMU (double bump, seed 000) at both wheels, rear delayed by the wheelbase,
+    """Road FMU (double bump, [Riazian & Zarkandy]) at both wheels, rear delayed by the wheelbase,
     through the fixed-step master: the plant responds, front before rear, and comes back
     to rest with zero dynamic tyre force."""
     from cosim import master, ssp

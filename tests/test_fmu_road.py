@@ -37,7 +37,7 @@ def test_every_profile_simulates(profile):
     np.testing.assert_allclose(r["x"], 20.0 * r["time"], atol=1e-9)
 
 
-def test_double_bump_at_40_kmh_is_seed_000_eq_12():
+def test_double_bump_at_40_kmh_is_riazian_zarkandy_eq_12():
     r = sim(stop_time=4.0, profile="double_bump", speed=V40)
     t = r["time"]
     amp = np.where((t >= 0.5) & (t <= 0.75), 0.035, np.where((t >= 3.0) & (t <= 3.25), 0.025, 0.0))

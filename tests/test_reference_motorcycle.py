@@ -1,8 +1,8 @@
-"""Seed 000 (Riazian & Zarkandy), the motorcycle claims of issue 6, items 1-4.
+"""[Riazian & Zarkandy], the motorcycle claims of issue 6, items 1-4.
 
 Every shipped variant runs once (module fixture, ~0.5 s each with the FMPy master); the
-tests assert the seed's directions and orderings. Magnitudes are not asserted against the
-seed: its Table 3 vehicle and its Ducati parameter table (Table 4) are lost, our plant is
+tests assert the paper's directions and orderings. Magnitudes are not asserted against the
+paper: its Table 3 vehicle and its Ducati parameter table (Table 4) are lost, our plant is
 the Sharp (1994) motorcycle; `reference()` prints both side by side.
 """
 
@@ -45,7 +45,7 @@ def m(results):
     return {name: mc.metrics(r) for name, r in results.items()}
 
 
-def test_variants_are_the_seed_system_wired_by_the_port_contract(dist, tmp_path):
+def test_variants_are_the_paper_system_wired_by_the_port_contract(dist, tmp_path):
     variants = mc.systems(dist)
     assert set(variants) == {PASSIVE, *SEMI}
     md = fmpy.read_model_description(str(dist / "Motorcycle.fmu"))
@@ -95,17 +95,17 @@ def test_variants_are_the_seed_system_wired_by_the_port_contract(dist, tmp_path)
 
 
 def test_claim1_balance_lowers_aw_awf_awr_and_peak_front_against_passive(m):
-    """Seed Tables 3-4 and Fig. 3: every balance variant beats the passive viscous
+    """Paper Tables 3-4 and Fig. 3: every balance variant beats the passive viscous
     suspension on aw (CG), awf, awr and the peak front body acceleration."""
     p = m[PASSIVE]
     for name in SEMI:
         for key in ("aw", "awf", "awr", "peak_front"):
             assert m[name][key] < p[key], f"{name}: {key} {m[name][key]:.4f} not below passive {p[key]:.4f}"
-    # Table 4's case (chatter removal, 10 ms): seed awf -68 %, awr -70 %; ours must at
+    # Table 4's case (chatter removal, 10 ms): paper awf -68 %, awr -70 %; ours must at
     # least be a clear improvement (we get about -41 % / -29 % with the Sharp motorcycle).
     c10 = m["Motorcycle_balance_delay10_chatter"]
     assert c10["awf"] < 0.8 * p["awf"] and c10["awr"] < 0.8 * p["awr"]
-    # Fig. 3 (no delay): the peak front acceleration falls by a clear margin (seed > 4 -> 2.5).
+    # Fig. 3 (no delay): the peak front acceleration falls by a clear margin (paper > 4 -> 2.5).
     assert m["Motorcycle_balance_delay0"]["peak_front"] < 0.85 * p["peak_front"]
 
 
@@ -117,7 +117,7 @@ def test_claim2_more_delay_is_worse(m, chatter):
 
 @pytest.mark.parametrize("key", ["aw", "awf", "awr"])
 def test_claim3_table3_ordering(m, key):
-    """Seed Table 3: passive > balance 30 ms > balance with chatter removal at 20 ms."""
+    """Paper Table 3: passive > balance 30 ms > balance with chatter removal at 20 ms."""
     p, b30, c20 = m[PASSIVE][key], m["Motorcycle_balance_delay30"][key], m["Motorcycle_balance_delay20_chatter"][key]
     assert p > b30 > c20, f"{key}: {p:.4f}, {b30:.4f}, {c20:.4f}"
 
@@ -165,7 +165,7 @@ def test_front_and_rear_see_the_same_road_a_wheelbase_apart(results, dist):
     # the rear road is the front road delayed by wheelbase/speed (to the sub-step offset)
     shift = mc.wheelbase(dist) / mc.SPEED - lag * mc.STEP
     assert abs(shift) < mc.STEP
-    max_rate = 0.035 * 8 * np.pi  # of 0.035 (1 - cos 8 pi t), seed eq. 12
+    max_rate = 0.035 * 8 * np.pi  # of 0.035 (1 - cos 8 pi t), paper eq. 12
     assert np.max(np.abs(z_r[lag:] - z_f[:-lag])) <= max_rate * abs(shift) * 1.01
 
 

@@ -1,10 +1,10 @@
-"""Seed 004 (quarter car, skyhook "ceiling" control) claims, through the FMPy master.
+"""[Ceiling algorithm] (quarter car, skyhook "ceiling" control) claims, through the FMPy master.
 
 Claim (issue 6): skyhook lowers the RMS body acceleration for all four inputs (step, sine,
-random, ISO class B) and the peak for step, sine and class B (seed 004 Table 3; for its
-random input the two peaks differ by only 0.3 %, so no peak claim there). The seed's
+random, ISO class B) and the peak for step, sine and class B ([Ceiling algorithm] Table 3; for its
+random input the two peaks differ by only 0.3 %, so no peak claim there). The paper's
 amplitudes, frequencies and speed are not given: only directions are asserted; the
-reference table prints our magnitudes beside the seed's. Passive reference: the damper
+reference table prints our magnitudes beside the publication's. Passive reference: the damper
 held at c_max (quarter_car.md explains the choice and prints c_min / mid as well).
 """
 
@@ -34,8 +34,8 @@ def _fmus(dist):
 def test_skyhook_lowers_rms_body_acceleration(input_name):
     passive = _metrics(input_name, "passive")["rms_a_body"]
     skyhook = _metrics(input_name, "skyhook")["rms_a_body"]
-    seed_passive, seed_skyhook = qc.SEED_TABLE3[input_name]["rms"]
-    assert seed_skyhook < seed_passive  # the seed's direction, as transcribed
+    paper_passive, paper_skyhook = qc.PAPER_TABLE3[input_name]["rms"]
+    assert paper_skyhook < paper_passive  # the paper's direction, as transcribed
     assert skyhook < passive, f"{input_name}: skyhook RMS {skyhook:.4f} >= passive {passive:.4f} m/s2"
 
 
@@ -43,14 +43,14 @@ def test_skyhook_lowers_rms_body_acceleration(input_name):
 def test_skyhook_lowers_peak_body_acceleration(input_name):
     passive = _metrics(input_name, "passive")["max_a_body"]
     skyhook = _metrics(input_name, "skyhook")["max_a_body"]
-    seed_passive, seed_skyhook = qc.SEED_TABLE3[input_name]["max"]
-    assert seed_skyhook < seed_passive
+    paper_passive, paper_skyhook = qc.PAPER_TABLE3[input_name]["max"]
+    assert paper_skyhook < paper_passive
     assert skyhook < passive, f"{input_name}: skyhook peak {skyhook:.4f} >= passive {passive:.4f} m/s2"
 
 
 def test_plant_spring_gives_a_car_body_mode():
     """The chosen k_s = 61200 N/m (Table 2's 6120 with its lost digit) puts the body mode at
-    0.99 Hz and the seed's damper range at 0.11..0.64 of critical; as printed, 0.344 Hz.
+    0.99 Hz and the paper's damper range at 0.11..0.64 of critical; as printed, 0.344 Hz.
     Checked with the plant FMU's own calculated parameter f_n1 and the closed form."""
     params = qc.build("step", "passive").component("plant").parameters
     for k_s, expected in ((qc.K_S, 0.9917), (qc.K_S_PRINTED, 0.3441)):

@@ -1,11 +1,11 @@
-"""Seed 001 §7.5 (MR seat suspension) claims, through the FMPy master.
+"""[Guglielmino 2008] §7.5 (MR seat suspension) claims, through the FMPy master.
 
-Claim (issue 6, seed 001 Table 7.3): on a random floor input of 0.02 m RMS, crisp and
+Claim (issue 6, [Guglielmino 2008] Table 7.3): on a random floor input of 0.02 m RMS, crisp and
 fuzzy variable-structure control (with an MR damper) lower the mean of the upper and
 lower body RMS accelerations against the passive viscous seat damper, crisp more than
 fuzzy, and the passive MR damper (0 A) is worse than the viscous one. The MR damper's
-current-dependent coefficients and the floor PSD are not in the seed (seat.md): the
-directions are asserted, and the floor RMS, which the seed does give.
+current-dependent coefficients and the floor PSD are not in the study (seat.md): the
+directions are asserted, and the floor RMS, which the study does give.
 """
 
 import functools
@@ -37,26 +37,26 @@ def _fmus(dist):
     return dist
 
 
-def test_floor_input_has_the_seed_rms():
+def test_floor_input_has_the_study_rms():
     rms = seat.metrics(_result("viscous"))["rms_floor"]
     assert abs(rms / seat.NOISE_RMS - 1) < 0.1, f"floor RMS {rms:.4f} m, seed 0.02 m"
 
 
 @pytest.mark.parametrize("variant", ["crispVSC", "fuzzyVSC"])
 def test_vsc_lowers_mean_body_rms_against_viscous(variant):
-    assert seat.SEED_TABLE73[variant][2] < seat.SEED_TABLE73["viscous"][2]
+    assert seat.PAPER_TABLE73[variant][2] < seat.PAPER_TABLE73["viscous"][2]
     ours, viscous = _mean(variant), _mean("viscous")
     assert ours < viscous, f"{variant}: mean RMS {ours:.3f} >= viscous {viscous:.3f} m/s2"
 
 
 def test_crisp_lower_than_fuzzy():
-    assert seat.SEED_TABLE73["crispVSC"][2] < seat.SEED_TABLE73["fuzzyVSC"][2]
+    assert seat.PAPER_TABLE73["crispVSC"][2] < seat.PAPER_TABLE73["fuzzyVSC"][2]
     crisp, fuzzy = _mean("crispVSC"), _mean("fuzzyVSC")
     assert crisp < fuzzy, f"crisp {crisp:.4f} >= fuzzy {fuzzy:.4f} m/s2"
 
 
 def test_passive_mr_worse_than_viscous():
-    assert seat.SEED_TABLE73["passiveMR"][2] > seat.SEED_TABLE73["viscous"][2]
+    assert seat.PAPER_TABLE73["passiveMR"][2] > seat.PAPER_TABLE73["viscous"][2]
     mr, viscous = _mean("passiveMR"), _mean("viscous")
     assert mr > viscous, f"passive MR {mr:.3f} <= viscous {viscous:.3f} m/s2"
 

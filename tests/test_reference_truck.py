@@ -1,4 +1,4 @@
-"""Seed 001 §7.6 (MR truck, hybrid balance) claims, issue 6 items 5-10, on the Truck
+"""[Guglielmino 2008] §7.6 (MR truck, hybrid balance) claims, issue 6 items 5-10, on the Truck
 reference system (tests/cosim/systems/truck.py) run by our FMPy master.
 
 Each run happens once (module cache). Grid: smooth highway and gravel at 5, 15, 25 m/s,

@@ -83,7 +83,7 @@ impl Sensors {
 
 /// What a law asks for at one sample: the force on the body (positive up) and whether the
 /// law is in its "on" (high-damping / cancelling) structure. Switches of `on` are what the
-/// FMU counts (seed 001 §7.6.8 measures chattering as the number of on/off switches).
+/// FMU counts ([Guglielmino 2008] §7.6.8 measures chattering as the number of on/off switches).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Demand {
     pub force: f64,
@@ -105,7 +105,7 @@ pub trait Law: Default + Clone + Serialize + for<'de> Deserialize<'de> + 'static
     fn demand(&mut self, s: &Sensors) -> Demand;
 }
 
-/// Previous samples the chatter-removal cubic is fitted through (seed 000: "the best curve
+/// Previous samples the chatter-removal cubic is fitted through ([Riazian & Zarkandy]: "the best curve
 /// of degree 3 passing a total of 20 earlier points").
 pub const CHATTER_WINDOW: usize = 20;
 
@@ -187,7 +187,7 @@ pub fn gaussian(seed: i32, k: u64, channel: usize) -> f64 {
 
 /// Clip a desired force to what a damper with coefficient in `[c_min, c_max]` can give at
 /// `v_rel`: the band between `−c_min·v_rel` and `−c_max·v_rel`. This is the force form of
-/// "c = f/(−v_rel) clipped to [c_min, c_max]" (seed 004 eq. (6)) and needs no division, so
+/// "c = f/(−v_rel) clipped to [c_min, c_max]" ([Ceiling algorithm] eq. (6)) and needs no division, so
 /// it is well defined at `v_rel = 0` (the band collapses to 0). A non-dissipative desired
 /// force (same sign as `v_rel`, i.e. a negative coefficient) ends at `−c_min·v_rel`.
 pub fn clip_damping(f_desired: f64, v_rel: f64, c_min: f64, c_max: f64) -> f64 {
@@ -299,7 +299,7 @@ pub struct Controller<L: Law> {
     pub noise_seed: i32,
     pub chatter_removal: bool,
     /// Half-width of the band around the switching axis `v_rel = 0` in which a sign change
-    /// of the rate of `v_rel` counts as chatter (seed 000 eq. (13), second condition).
+    /// of the rate of `v_rel` counts as chatter ([Riazian & Zarkandy] eq. (13), second condition).
     pub chatter_band: f64,
     /// While the demand is smoothed, the damper counts as "on" when `|force_demand|` is at
     /// least this.
@@ -329,7 +329,7 @@ impl<L: Law> Default for Controller<L> {
     fn default() -> Self {
         Controller {
             u: Sensors::default(),
-            // Seed 001 samples its controllers at 100 Hz; the default here is the 1 ms
+            // [Guglielmino 2008] samples its controllers at 100 Hz; the default here is the 1 ms
             // communication step of the reference systems, i.e. a sample every step.
             sample_period: 1e-3,
             noise_std: Sensors::default(),
@@ -461,7 +461,7 @@ impl<L: Law> Controller<L> {
         });
     }
 
-    /// Chatter removal of seed 000 (eq. (13), garbled in the extraction; rebuilt from its
+    /// Chatter removal of [Riazian & Zarkandy] (eq. (13), garbled in the extraction; rebuilt from its
     /// text). Entry into chatter at sample i needs both
     /// 1. the rate of change of the (relative) velocity changes sign between successive
     ///    samples: `(v_i − v_{i−1})·(v_{i−1} − v_{i−2}) < 0`, and
@@ -568,10 +568,19 @@ where
 /// same value references for its ports) followed by the law's own parameter rows.
 #[macro_export]
 macro_rules! controller_fmu {
-    ($law:ty, $id:literal, $desc:expr, [$($row:expr),* $(,)?]) => {
+    ($law:ty, $id:literal, $desc:expr, $notes:literal, [$($row:expr),* $(,)?]) => {
         impl $crate::Describe for $crate::controller::Controller<$law> {
             const MODEL_IDENTIFIER: &'static str = $id;
             const DESCRIPTION: &'static str = $desc;
+            const NOTES: &'static str = concat!(
+                $notes,
+                "\n\nCommon to every controller FMU: sample_period 1 ms (zero-order hold; the truck \
+                 study of [Guglielmino 2008] samples at 100 Hz: set 0.01 s); switch_count is the chattering measure of the truck study of \
+                 [Guglielmino 2008] (section 7.6.8), whose robustness study adds white \
+                 measurement noise (noise_std.*, noise_seed); chatter_removal is the \
+                 least-squares cubic of [Riazian & Zarkandy] (eq. 13) over the previous 20 \
+                 samples."
+            );
             const VARIABLES: &'static [$crate::Var<Self>] = {
                 /// Row type of this FMU's table (law rows write `V::parameter(..)`: a method
                 /// chain such as `.min(0.0)` needs the model type spelled out for inference).

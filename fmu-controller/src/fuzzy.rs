@@ -10,7 +10,7 @@ pub fn nzp(x: f64) -> [f64; 3] {
     ]
 }
 
-/// Rule base of seed 003 Table 4.1, indexed `[body][relative]` over (N, Z, P);
+/// Rule base of [Zamahsari 2010] Table 4.1, indexed `[body][relative]` over (N, Z, P);
 /// 0 = Small, 1 = Medium, 2 = Large. Large where the velocities agree in sign (the skyhook
 /// idea), Small where they disagree, Medium when either is Zero.
 pub const RULES_4_1: [[usize; 3]; 3] = [[2, 1, 0], [1, 1, 1], [0, 1, 2]];
@@ -19,7 +19,7 @@ pub const RULES_4_1: [[usize; 3]; 3] = [[2, 1, 0], [1, 1, 1], [0, 1, 2]];
 /// (Mamdani: min for AND, max for aggregation, centroid defuzzification). Output sets on the
 /// universe `[c_min, c_max]`: Small = tri(c_min − h, c_min, c_min + h), Medium =
 /// tri(c_min, mid, c_max), Large = tri(c_max − h, c_max, c_max + h), `h = (c_max − c_min)/2`
-/// (the shoulders are cut by the universe; assumption: seed 003 only names the sets).
+/// (the shoulders are cut by the universe; assumption: [Zamahsari 2010] only names the sets).
 ///
 /// The centroid is exact, not sampled: in `y = (c − c_min)/h ∈ [0, 2]` the aggregate
 /// `μ(y) = max_o min(s_o, T_o(y))` is piecewise linear with breakpoints only at the set
@@ -82,7 +82,7 @@ pub fn table_4_1(vb: f64, vr: f64, c_min: f64, c_max: f64) -> f64 {
     }
 }
 
-/// Fuzzified variable-structure switch of seed 001 eq. (7.4) (Table 7.2 not extracted;
+/// Fuzzified variable-structure switch of [Guglielmino 2008] eq. (7.4) (Table 7.2 not extracted;
 /// rebuilt by fuzzifying (7.4)): inputs normalised deflection `x` and relative velocity `v`,
 /// memberships neg/pos as complementary ramps over [−1, 1] (Fig. 7.35 not extracted:
 /// assumption). Rules: x neg ∧ v pos → Big, x pos ∧ v neg → Big (x·ẋ ≤ 0: balance on),

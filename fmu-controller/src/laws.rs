@@ -12,7 +12,7 @@ use crate::controller_fmu;
 use crate::fuzzy;
 use serde::{Deserialize, Serialize};
 
-// Defaults for the two-state damper of seed 004 Table 2 (front suspension of the car).
+// Defaults for the two-state damper of [Ceiling algorithm] Table 2 (front suspension of the car).
 const C_MIN_004: f64 = 1910.0;
 const C_MAX_004: f64 = 11400.0;
 
@@ -25,7 +25,7 @@ pub struct Passive {
 
 impl Default for Passive {
     fn default() -> Self {
-        // Mid-range of the seed-004 damper; any passive rate can be set.
+        // Mid-range of the [Ceiling algorithm] damper; any passive rate can be set.
         Passive { c: 3000.0 }
     }
 }
@@ -46,6 +46,7 @@ controller_fmu!(
     Passive,
     "PassiveController",
     "Passive viscous reference f = -c*v_rel through the common controller ports",
+    "Default c = 3000 N.s/m, inside the range 1910..11400 N.s/m of controllable damper of [Ceiling algorithm] Table 2; set it to the passive rate to compare with.",
     [V::parameter(
         "c",
         "N.s/m",
@@ -57,7 +58,7 @@ controller_fmu!(
 );
 
 // ---------------------------------------------------------------------------------------
-/// Skyhook on–off, seed 004 eq. (7): `c = c_max` when `v_body·v_rel > 0`, else `c_min`.
+/// Skyhook on–off, [Ceiling algorithm] eq. (7): `c = c_max` when `v_body·v_rel > 0`, else `c_min`.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct SkyhookOnOff {
     pub c_min: f64,
@@ -91,6 +92,7 @@ controller_fmu!(
     SkyhookOnOff,
     "SkyhookOnOff",
     "Two-state skyhook: c_max when v_body*v_rel > 0, else c_min",
+    "Law: [Ceiling algorithm] eq. (7). Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2.",
     [
         V::parameter(
             "c_min",
@@ -112,7 +114,7 @@ controller_fmu!(
 );
 
 // ---------------------------------------------------------------------------------------
-/// Continuous skyhook, seed 004 eq. (6): `c = c_sky·v_body/v_rel` clipped to
+/// Continuous skyhook, [Ceiling algorithm] eq. (6): `c = c_sky·v_body/v_rel` clipped to
 /// `[c_min, c_max]`, i.e. the ideal sky damper force `−c_sky·v_body` clipped to the band the
 /// real damper can give (`clip_damping`, division-free). "On" = the skyhook condition
 /// `v_body·v_rel > 0` holds (the damper tracks the sky force instead of sitting at `c_min`).
@@ -128,7 +130,7 @@ impl Default for SkyhookContinuous {
         SkyhookContinuous {
             c_min: C_MIN_004,
             c_max: C_MAX_004,
-            // Seed 004 calls c_sky a calibration parameter without a value; chosen inside
+            // [Ceiling algorithm] calls c_sky a calibration parameter without a value; chosen inside
             // [c_min, c_max].
             c_sky: 8000.0,
         }
@@ -153,6 +155,7 @@ controller_fmu!(
     SkyhookContinuous,
     "SkyhookContinuous",
     "Continuous skyhook: c = c_sky*v_body/v_rel clipped to [c_min, c_max]",
+    "Law: [Ceiling algorithm] eq. (6), in force form (the sky force -c_sky*v_body clipped to the band between -c_min*v_rel and -c_max*v_rel, defined at v_rel = 0). Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2; c_sky = 8000 N.s/m is a tuning value (the paper calls it a calibration parameter and gives none).",
     [
         V::parameter(
             "c_min",
@@ -225,6 +228,7 @@ controller_fmu!(
     Groundhook,
     "Groundhook",
     "Groundhook: high damping when v_wheel*v_rel < 0 (on-off, or continuous c_gnd clipped to [c_min, c_max])",
+    "Classical groundhook (not in the cited publications). Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2; c_gnd = 8000 N.s/m is a tuning value.",
     [
         V::parameter("c_min", "N.s/m", "Low damping coefficient (off state): force per m/s of v_rel", |m| m.law.c_min, |m, x| m.law.c_min = x).min(0.0),
         V::parameter("c_max", "N.s/m", "High damping coefficient (on state): force per m/s of v_rel", |m| m.law.c_max, |m, x| m.law.c_max = x).min(0.0),
@@ -286,6 +290,7 @@ controller_fmu!(
     HybridSkyGround,
     "HybridSkyGround",
     "Hybrid skyhook-groundhook blend (alpha), clipped to [c_min, c_max]",
+    "Classical hybrid skyhook-groundhook (not in the cited publications); alpha = 1 is continuous skyhook with c_sky = g. Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2; g = 8000 N.s/m and alpha = 0.5 are tuning values.",
     [
         V::parameter(
             "c_min",
@@ -326,7 +331,7 @@ controller_fmu!(
 /// Acceleration-driven damper (Savaresi, Silani, Bittanti 2005, J. Dyn. Sys. Meas. Control
 /// 127): `c = c_max` when `a_body·v_rel > 0`, else `c_min`. Why: the body sees
 /// `m·a = … − c·v_rel`, so raising `c` changes `a` by `−v_rel·Δc/m`; that reduces `|a|`
-/// exactly when `a·v_rel > 0`. Not in the seeds; the best-known near-optimal comfort law.
+/// exactly when `a·v_rel > 0`. Not in the cited publications; the best-known near-optimal comfort law.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Add {
     pub c_min: f64,
@@ -360,6 +365,7 @@ controller_fmu!(
     Add,
     "ADD",
     "Acceleration-driven damper (Savaresi 2005): c_max when a_body*v_rel > 0, else c_min",
+    "Law: S. M. Savaresi, E. Silani, S. Bittanti, acceleration-driven damper, Journal of Dynamic Systems, Measurement, and Control 127, 2005. Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2.",
     [
         V::parameter(
             "c_min",
@@ -399,7 +405,7 @@ impl Default for SkyhookAdd {
             c_min: C_MIN_004,
             c_max: C_MAX_004,
             // Assumption: a crossover between body resonance (~1–1.5 Hz) and wheel hop; a
-            // tuning value, not from a seed.
+            // tuning value, not from a publication.
             f_cross: 2.0,
         }
     }
@@ -436,6 +442,7 @@ controller_fmu!(
     SkyhookAdd,
     "SkyhookADD",
     "Mixed skyhook-ADD (Savaresi & Spelta 2007): skyhook below f_cross, ADD above",
+    "Law: S. M. Savaresi, C. Spelta, mixed skyhook-ADD, 2007. Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2; f_cross = 2 Hz is a tuning value (between body resonance and wheel hop).",
     [
         V::parameter(
             "c_min",
@@ -465,22 +472,22 @@ controller_fmu!(
 );
 
 // ---------------------------------------------------------------------------------------
-/// Balance logic (seed 000 eqs. (10)–(11), seed 001 §7.4 with gains b, z1, z2).
+/// Balance logic ([Riazian & Zarkandy] eqs. (10)–(11), [Guglielmino 2008] §7.4 with gains b, z1, z2).
 ///
 /// The damper cancels the spring force on the body, `f_cancel = −f_spring` (`= k·deflection`
 /// for a linear spring), whenever that is dissipative, `f_cancel·v_rel < 0` (for a linear
 /// spring: `deflection·v_rel < 0`, the suspension moving back toward equilibrium — the two
-/// quadrants where a passive device can cancel the spring). Seed 000's eq. (10) is garbled
+/// quadrants where a passive device can cancel the spring). Eq. (10) of [Riazian & Zarkandy] is garbled
 /// and its text states the condition with the opposite sign, which with our sign
 /// convention would demand energy; the dissipativity condition decides.
 ///
-/// Gains (seed 001 §7.4, Fig. 7.21): the friction damper's normal-force demand is scaled by
+/// Gains ([Guglielmino 2008] §7.4, Fig. 7.21): the friction damper's normal-force demand is scaled by
 /// `b`, the reciprocal of the assumed friction coefficient, so the friction force it yields
 /// is `b·μ·f_cancel` — full cancellation when `b = 1/μ` (b = 2.5 for μ = 0.4). Our output
 /// is a force, so the law asks for `b·mu·f_cancel` with `mu` the friction coefficient of the
 /// actual damper (parameter; b·mu = 1 cancels fully). `z1`, `z2` add velocity feedback:
 /// `−z·k_spring·v_rel` (assumption: z in seconds times the spring rate gives a viscous
-/// coefficient; the book's Chapter 4 with the exact normalisation is not in the seeds),
+/// coefficient; the book's Chapter 4 with the exact normalisation is not in the document),
 /// `z1` in the cancelling quadrants, `z2` in the other two:
 /// - X:   b = 2.5, z1 = 0,   z2 = 0   (pure position feedback, the default)
 /// - XV:  b = 2.5, z1 = 0,   z2 = 0.1
@@ -533,6 +540,7 @@ controller_fmu!(
     Balance,
     "Balance",
     "Balance logic: cancel the suspension spring force when that is dissipative, position (X) and velocity (XV, XVV) feedback via b, z1, z2, optional chatter removal",
+    "Law: balance logic of [Riazian & Zarkandy] eqs. (10)-(13) and of the friction damper study of [Guglielmino 2008] section 7.4 (X, XV, XVV). The on condition is dissipativity (f_cancel*v_rel < 0): the printed condition of [Riazian & Zarkandy] has the opposite sign in our convention and would demand energy. Defaults: b = 2.5 with mu = 0.4 (full cancellation, the study's friction damper), z1 = z2 = 0 (X); XV: z2 = 0.1 s; XVV: z1 = z2 = 0.1 s. Assumed: the velocity terms as -z*k_spring*v_rel with k_spring = 20000 N/m (the study's normalisation is not in the document).",
     [
         V::parameter("b", "", "Closed-loop gain b (dimensionless): the reciprocal of the friction coefficient the law assumes; b*mu = 1 cancels the spring force fully", |m| m.law.b, |m, x| m.law.b = x).min(0.0),
         V::parameter("mu", "", "Friction coefficient (dimensionless) of the damper that realises the demand (b*mu = 1: full cancellation)", |m| m.law.mu, |m, x| m.law.mu = x).min(0.0),
@@ -543,7 +551,7 @@ controller_fmu!(
 );
 
 // ---------------------------------------------------------------------------------------
-/// Hybrid balance for road damage, seed 001 eqs. (7.11)–(7.12):
+/// Hybrid balance for road damage, [Guglielmino 2008] eqs. (7.11)–(7.12):
 /// ```text
 /// Fc = b_r·(−F_s − m_u·a_wheel) + b_2·F_d   if Fc·v_rel < 0   (damper on)
 ///      b_3·F_d                              otherwise          (damper off)
@@ -572,7 +580,7 @@ impl Default for HybridBalance {
             b_2: 0.2,
             b_3: 0.2,
             // Table 7.4 drive-axle damping rate c_r, as the reference "critical passive
-            // damping" (the seed gives no separate value; set it for your corner).
+            // damping" (the study gives no separate value; set it for your corner).
             // Table 7.4 drive axle: 2·sqrt(k_r·m_sprung); b_2 = 0.2 of it is its c_r = 27627 N·s/m.
             c_crit: 138134.0,
         }
@@ -610,6 +618,7 @@ controller_fmu!(
     HybridBalance,
     "HybridBalance",
     "Hybrid balance for road damage: cancel the dynamic tyre force when that is dissipative, plus a pseudo-viscous term",
+    "Law: truck study of [Guglielmino 2008] eqs. (7.11)-(7.12) (the off branch of (7.12) prints F_sd, read as F_dt as in (7.11)). Defaults for its drive axle (Table 7.4): m_u = 520 kg; c_crit = 138134 N.s/m = 2*sqrt(k_s*m_sprung), so b_2 = 0.2 gives the table's passive c_r = 27627 N.s/m; b_2 = b_3 = 0.2 (20 % of critical, section 7.6.4); b_r = 1 (the study varies it from 25 to 100 %). Set m_u and c_crit for your corner.",
     [
         V::parameter("b_r", "", "Fraction (dimensionless, 0..1) of the dynamic tyre force the demand cancels", |m| m.law.b_r, |m, x| m.law.b_r = x).range(0.0, 1.0),
         V::parameter("m_u", "kg", "Unsprung mass of the corner (estimates the tyre force from f_spring and a_wheel)", |m| m.law.m_u, |m, x| m.law.m_u = x).min(0.0),
@@ -620,7 +629,7 @@ controller_fmu!(
 );
 
 // ---------------------------------------------------------------------------------------
-/// Fuzzy damping-coefficient controller, seed 003 Table 4.1 (see [`fuzzy::table_4_1`]).
+/// Fuzzy damping-coefficient controller, [Zamahsari 2010] Table 4.1 (see [`fuzzy::table_4_1`]).
 /// Output `f = −c·v_rel` with `c` in `[c_min, c_max]`; "on" when `c` is above mid-range.
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Fuzzy {
@@ -635,7 +644,7 @@ impl Default for Fuzzy {
         Fuzzy {
             c_min: C_MIN_004,
             c_max: C_MAX_004,
-            // Seed 003 gives no ranges; chosen to cover typical corner velocities.
+            // [Zamahsari 2010] gives no ranges; chosen to cover typical corner velocities.
             v_body_range: 0.3,
             v_rel_range: 0.5,
         }
@@ -673,6 +682,7 @@ controller_fmu!(
     Fuzzy,
     "Fuzzy",
     "Fuzzy damping coefficient from body and relative velocity (9 rules, Mamdani min/max inference, centroid defuzzification)",
+    "Rules: [Zamahsari 2010] Table 4.1 (9 rules: Large where both velocities have the same sign, Small where opposite, Medium if either is Zero), Mamdani min/max with exact centroid. Assumed (the thesis gives no ranges): v_body_range = 0.3 m/s, v_rel_range = 0.5 m/s, triangular output sets on [c_min, c_max]. Defaults c_min = 1910, c_max = 11400 N.s/m: the controllable damper of [Ceiling algorithm] Table 2.",
     [
         V::parameter("c_min", "N.s/m", "Damping coefficient of the fuzzy output 'Small': force per m/s of v_rel", |m| m.law.c_min, |m, x| m.law.c_min = x).min(0.0),
         V::parameter("c_max", "N.s/m", "Damping coefficient of the fuzzy output 'Large': force per m/s of v_rel", |m| m.law.c_max, |m, x| m.law.c_max = x).min(0.0),
@@ -682,7 +692,7 @@ controller_fmu!(
 );
 
 // ---------------------------------------------------------------------------------------
-/// Fuzzy variable-structure balance, seed 001 §7.5 eqs. (7.4)–(7.5). The crisp law (7.4)
+/// Fuzzy variable-structure balance, [Guglielmino 2008] §7.5 eqs. (7.4)–(7.5). The crisp law (7.4)
 /// sets the MR current `u = a·|x|` when `x·ẋ ≤ 0`, else 0; (7.5) replaces the switch by a
 /// fuzzy weight `u(x, ẋ) ∈ [0, 1]` (Small = 0, Big = 1, see [`fuzzy::vsc_weight`]) and
 /// scales by `η·|x|`. The MR force opposes the relative velocity, so the demand is
@@ -737,6 +747,7 @@ controller_fmu!(
     FuzzyVsc,
     "FuzzyVSC",
     "Fuzzy variable-structure balance: spring-like demand -sign(v_rel)*eta*|deflection|*u, u from fuzzy rules on deflection and v_rel",
+    "Law: seat study of [Guglielmino 2008] section 7.5, eqs. (7.4)-(7.5); its membership figure and rule table are not in the document, so the ramps (x_width = 0.01 m, v_width = 0.05 m/s) and rules (rebuilt from the crisp law 7.4) are assumptions. eta = 20000 N/m: full balance for a 20 kN/m spring.",
     [
         V::parameter(
             "eta",

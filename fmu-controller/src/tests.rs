@@ -750,7 +750,7 @@ fn state_round_trips_through_serialization() {
 /// Synthetic chatter around the balance switching axis: a slow suspension oscillation
 /// (1 Hz, ±20 mm) with a small alternating velocity ripple (±2 mm/s at the 1 kHz sample
 /// rate) — near every zero crossing of v_rel the sign of deflection·v_rel flips each
-/// sample, as in seed 000 Fig. 3.
+/// sample, as in [Riazian & Zarkandy] Fig. 3.
 fn chatter_inputs(n: usize, h: f64) -> Vec<Sensors> {
     let k = 20000.0;
     (0..n)

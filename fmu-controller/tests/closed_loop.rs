@@ -7,7 +7,7 @@ use fmi_cs::{Describe, Model};
 use fmu_controller::controller::{gaussian, Controller, Law, Sensors};
 use fmu_controller::laws::*;
 
-// Quarter car (a generic passenger-car corner; assumption, not a seed table).
+// Quarter car (a generic passenger-car corner; assumption, not a table of the publications).
 const MS: f64 = 300.0;
 const MU: f64 = 40.0;
 const K: f64 = 20000.0;
@@ -42,7 +42,7 @@ fn rk4(y: [f64; 4], fd: f64, zr: f64, h: f64) -> [f64; 4] {
     out
 }
 
-/// ISO 8608 class C road by the first-order forming filter (seed 004), 20 m/s; deterministic.
+/// ISO 8608 class C road by the first-order forming filter ([Ceiling algorithm]), 20 m/s; deterministic.
 fn road(n: usize) -> Vec<f64> {
     let v = 20.0;
     let (n0, n00, gq) = (0.1, 0.011, 256e-6);

@@ -1,9 +1,9 @@
 //! Force–displacement and force–velocity loops of the MR dampers for a 22 mm, 1 Hz
-//! sinusoidal stroke (seed 001 Fig. 7.39) at 0, 0.5, 1 and 2 A.
+//! sinusoidal stroke ([Guglielmino 2008] Fig. 7.39) at 0, 0.5, 1 and 2 A.
 //!
 //! `cargo run --release -p fmu-damper --example loops > loops.csv`
 //! Columns: model, current_A, t_s, deflection_m, v_rel_m_s, force_N (on the body), and
-//! `resisting_N = -force_N`, the damper force as the seed plots it. The third cycle is
+//! `resisting_N = -force_N`, the damper force as the study plots it. The third cycle is
 //! printed (the first starts from z = 0). Energy per cycle goes to stderr.
 
 use fmu_damper::mr::{Mr, MrPhysics};

@@ -4,8 +4,8 @@
 //! The signal that goes through it is the device's *physical control variable* (valve
 //! damping coefficient, coil current), not the force: the controller electronics map the
 //! force demand to a command at each communication point (sample and hold), the command
-//! travels through the delay (computation, transport: seed 000 uses 10, 20, 30 ms) and the
-//! drive answers with a first-order lag (coil inductance, valve: seed 001 §7.6, time
+//! travels through the delay (computation, transport: [Riazian & Zarkandy] uses 10, 20, 30 ms) and the
+//! drive answers with a first-order lag (coil inductance, valve: [Guglielmino 2008] §7.6, time
 //! constant 5–20 ms, 11 ms by default). Lagging the control variable rather than the force
 //! keeps every device physical: a lagged damping coefficient still gives `f = -c·v`, so a
 //! semi-active device stays dissipative however fast the velocity reverses.

@@ -1,7 +1,7 @@
-//! Friction damper with electromagnetic drive (seed 000 §2; friction damper of seed 001
+//! Friction damper with electromagnetic drive ([Riazian & Zarkandy] §2; friction damper of [Guglielmino 2008]
 //! §7.4).
 //!
-//! Friction. Seed 000 (§3, end) uses the simplified Coulomb model, `force = -μ·N·sign(v_rel)`.
+//! Friction. [Riazian & Zarkandy] (§3, end) uses the simplified Coulomb model, `force = -μ·N·sign(v_rel)`.
 //! We regularize it: `force = -μ·N·sat(v_rel / v_stick)`, `sat(x) = clamp(x, -1, 1)`.
 //! While sliding (`|v_rel| >= v_stick`) the force is exactly `∓μN`; in the stick band it is
 //! no larger than `μN` and opposes the motion. Why regularized and not a stick–slip
@@ -12,14 +12,14 @@
 //! and keeps the feedthrough gain `μN/v_stick` finite. That gain matters in co-simulation:
 //! the plant holds the force over a step, which is stable only if roughly
 //! `μ·N_max·h / (v_stick·m_wheel) < 2`; the default `v_stick = 0.05 m/s` keeps it ≈ 1 for a
-//! 40 kg wheel at h = 1 ms (seed 003 Table 5.1). Lower it only with smaller steps.
+//! 40 kg wheel at h = 1 ms ([Zamahsari 2010] Table 5.1). Lower it only with smaller steps.
 //!
 //! Drive. The normal force on the friction shoes comes from a coil facing a permanent
-//! magnet (seed 000 §2, Fig. 1). The magnet alone presses the shoes with the residual force
+//! magnet ([Riazian & Zarkandy] §2, Fig. 1). The magnet alone presses the shoes with the residual force
 //! `N_res` (the residual friction `μ·N_res` that remains at zero command, also the
-//! "residual constant friction force" of seed 001 §7.4.1); the coil current `I` adds
+//! "residual constant friction force" of [Guglielmino 2008] §7.4.1); the coil current `I` adds
 //! `k_ni·I`. Linear in `I`: the linearization about the magnet's bias of the quadratic
-//! magnetic force `∝ (Φ_pm + k·I)²` (assumption: seed 000 gives no drive characteristic).
+//! magnetic force `∝ (Φ_pm + k·I)²` (assumption: [Riazian & Zarkandy] gives no drive characteristic).
 //! The coil's electrical lag `L/R` is the actuator `tau`, on the current; the maximum normal
 //! force `N_max` is enforced by limiting the current command to
 //! `min(I_max, (N_max − N_res)/k_ni)`, so `N` never exceeds `N_max`.
@@ -61,7 +61,7 @@ pub struct FrictionDamper {
 impl Default for FrictionDamper {
     fn default() -> Self {
         FrictionDamper {
-            // seed 001 §7.4.3: nominal friction coefficient of the material 0.4
+            // [Guglielmino 2008] §7.4.3: nominal friction coefficient of the material 0.4
             mu: 0.4,
             // assumed drive: 1600 N/A, 3.5 A coil, normal force limited to 5 kN (2 kN friction),
             // 50 N from the magnet alone (20 N residual friction)
@@ -148,6 +148,17 @@ impl Describe for FrictionDamper {
     const DESCRIPTION: &'static str = "Friction damper with electromagnetic drive (coil against a \
         permanent magnet): regularized Coulomb friction -mu*N*sat(v_rel/v_stick), coil lag and \
         transport delay on the current, N_max, residual friction. Force on the body, positive up.";
+    const NOTES: &'static str =
+        "Device of [Riazian & Zarkandy] section 2 and of the friction damper study of \
+         [Guglielmino 2008] section 7.4. mu = 0.4 is the nominal friction coefficient of the \
+         shoe material given there (section 7.4.3). Neither source gives a drive curve; assumed: \
+         k_ni = 1600 N/A (linearized about the magnet bias), i_max = 3.5 A, n_max = 5 kN \
+         (2 kN of friction), n_res = 50 N from the magnet alone (20 N residual friction), \
+         v_stick = 0.05 m/s, tau = 11 ms, no delay.\n\n\
+         Actuator: the command goes through the transport delay, then the first-order lag; \
+         both act on the control variable, not on the force, so the device stays dissipative. \
+         The truck study of [Guglielmino 2008] uses an 11 ms lag (5-20 ms studied); \
+         [Riazian & Zarkandy] studies delays of 10, 20 and 30 ms.";
     const VARIABLES: &'static [Var<Self>] = &[
         Var::<Self>::parameter("mu", "", "Friction coefficient of the shoes (dimensionless): friction force per newton of normal force",
             |m| m.mu, |m, x| m.mu = x),

@@ -1,5 +1,5 @@
 //! Ideal continuously variable damper: `force = -c·v_rel` with `c ∈ [c_min, c_max]`
-//! (seed 004 Table 2: 1910–11400 N·s/m). At each communication point the controller
+//! ([Ceiling algorithm] Table 2: 1910–11400 N·s/m). At each communication point the controller
 //! electronics choose the `c` that realizes the demand as closely as the range allows,
 //! `c = clamp(-force_demand / v_rel, c_min, c_max)`; that command goes through the shared
 //! delay + first-order lag (valve dynamics). Because the lagged `c(t)` is always a convex
@@ -81,6 +81,14 @@ impl Describe for IdealVariableDamper {
     const MODEL_IDENTIFIER: &'static str = "IdealVariableDamper";
     const DESCRIPTION: &'static str = "Ideal continuously variable damper c in [c_min, c_max] \
         with actuator delay and first-order lag on c; force = -c*v_rel on the body, positive up.";
+    const NOTES: &'static str =
+        "Defaults: c_min = 1910 and c_max = 11400 N.s/m, the controllable damper of \
+         [Ceiling algorithm] Table 2; tau = 11 ms, as the truck study of [Guglielmino 2008]; \
+         no delay.\n\n\
+         Actuator: the command goes through the transport delay, then the first-order lag; \
+         both act on the control variable, not on the force, so the device stays dissipative. \
+         The truck study of [Guglielmino 2008] uses an 11 ms lag (5-20 ms studied); \
+         [Riazian & Zarkandy] studies delays of 10, 20 and 30 ms.";
     const VARIABLES: &'static [Var<Self>] = &[
         Var::<Self>::parameter(
             "c_min",

@@ -12,7 +12,7 @@
 //! | `ViscousDamper` | passive linear / bilinear (bound ≠ rebound) reference, ignores the demand |
 //! | `IdealVariableDamper` | continuously variable `c ∈ [c_min, c_max]` |
 //! | `FrictionDamper` | Coulomb friction, normal force from a coil against a permanent magnet |
-//! | `MRDamper` | MR damper, Bouc–Wen with shear thinning (seed 001 eqs. 7.6–7.8) |
+//! | `MRDamper` | MR damper, Bouc–Wen with shear thinning ([Guglielmino 2008] eqs. 7.6–7.8) |
 //! | `MRDamperSpencer` | MR damper, phenomenological model of Spencer et al. (1997), scaled |
 //!
 //! The lag and delay of every controllable device are the one [`actuator::Actuator`].

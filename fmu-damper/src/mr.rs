@@ -1,4 +1,4 @@
-//! Magnetorheological dampers: the Bouc–Wen model of the truck study (seed 001 §7.6.2,
+//! Magnetorheological dampers: the Bouc–Wen model of the truck study ([Guglielmino 2008] §7.6.2,
 //! eqs. 7.6–7.8) and the phenomenological model of Spencer et al. (1997), one FMU each.
 //!
 //! Why two FMUs and not one with a switch: the two models share nothing but the actuator
@@ -6,7 +6,7 @@
 //! leave half the parameters of every instance without effect (and the documentation of
 //! each parameter conditional). Both are one generic wrapper [`Mr`] over a [`MrPhysics`].
 //!
-//! Sign convention. The seed writes the *resisting* force `F` (the force needed to stroke
+//! Sign convention. The study writes the *resisting* force `F` (the force needed to stroke
 //! the damper, positive in extension); the force on the body is `force = -F`, with
 //! `x = deflection` and `ẋ = v_rel`.
 //!
@@ -16,7 +16,7 @@
 //! `[0, I_max]`, exact in one iteration when the force is affine in `I` as in the
 //! Bouc–Wen model; for Spencer's model the force is a rational function of `I` and
 //! monotone on the loading branch). That command goes through the shared delay and the
-//! first-order lag (seed 001 §7.6.9: 11 ms, 5–20 ms studied). `fail_safe = true` holds
+//! first-order lag ([Guglielmino 2008] §7.6.9: 11 ms, 5–20 ms studied). `fail_safe = true` holds
 //! the current at 0 A whatever the demand: the "passive MR damper" of the truck study.
 //!
 //! Dissipation. Hysteresis lets `force·v_rel > 0` for a moment after each velocity
@@ -48,7 +48,7 @@ fn abs_pow(z: f64, n: f64) -> f64 {
     }
 }
 
-/// Bouc–Wen evolution (seed 001 eq. 7.6) for relative velocity `w`:
+/// Bouc–Wen evolution ([Guglielmino 2008] eq. 7.6) for relative velocity `w`:
 /// `ż = −γ|w||z|^{n−1}z − β w |z|^n + A w`.
 #[inline]
 fn bouc_wen_rate(z: f64, w: f64, gamma: f64, beta: f64, a: f64, n: f64) -> f64 {
@@ -102,13 +102,13 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
     fn stiffness(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64;
 }
 
-/// The Bouc–Wen MR damper of seed 001 (eqs. 7.6–7.8), after Lau and Liao (2005):
+/// The Bouc–Wen MR damper of [Guglielmino 2008] (eqs. 7.6–7.8), after Lau and Liao (2005):
 ///
 /// - `ż = −γ|ẋ||z|^{n−1}z − β ẋ|z|^n + A ẋ`            (7.6)
 /// - `C(ẋ) = a1 · exp(−(|ẋ|/v0)^p)`                     (7.7, shear thinning)
 /// - `F = f0 + a·z + k·x + C(ẋ)·ẋ`                      (7.8, without `m·ẍ`)
 ///
-/// Table 7.5 (constant parameters) is garbled in the seed; it reads
+/// Table 7.5 (constant parameters) is garbled in the document; it reads
 /// "32000 m⁻² | m 100 kg | 22 m^2 | 2500 N/m | 220 | 0.54". We read it as γ = 32000 m⁻²,
 /// β = 22 m⁻² (the "m^2" a lost minus sign; γ >= |β| is also what gives the usual loop
 /// shape), A = 220, m = 100 kg, k = 2500 N/m, p = 0.54 — the six constants the text names
@@ -626,6 +626,19 @@ impl Describe for MRDamper {
     const DESCRIPTION: &'static str = "MR damper, Bouc-Wen model with shear-thinning viscous and \
         spring terms, current-dependent coefficients, inverse model from force demand to current, \
         actuator delay and lag. Force on the body, positive up.";
+    const NOTES: &'static str =
+        "Model of the truck study of [Guglielmino 2008], eqs. (7.6)-(7.8) (after Lau and Liao, \
+         2005). Its Table 7.5 is garbled in the document; read as gamma = 32000 m^-2, \
+         beta = 22 m^-2, A = 220, k = 2500 N/m, p = 0.54. Assumed: the exponent n = 2 (as the \
+         seat study's Table 7.1); the current dependence, which the study does not give: \
+         alpha = 6000 + 20000*I N/m, a1 = 2000 + 8000*I N.s/m, v0 = 0.2 m/s, f0 = 0 (about \
+         0.6 kN at 0 A and 4.9 kN at 2 A on a 22 mm, 1 Hz stroke; the truck's passive \
+         drive-axle damper gives 3.8 kN there). The fluid inertia of the study (100 kg) is left \
+         out: it belongs to the plant's unsprung mass. i_max = 2 A, tau = 11 ms, no delay.\n\n\
+         Actuator: the command goes through the transport delay, then the first-order lag; \
+         both act on the control variable, not on the force, so the device stays dissipative. \
+         The truck study of [Guglielmino 2008] uses an 11 ms lag (5-20 ms studied); \
+         [Riazian & Zarkandy] studies delays of 10, 20 and 30 ms.";
     const VARIABLES: &'static [Var<Self>] = mr_table![
         Var::<Self>::parameter(
             "gamma",
@@ -720,6 +733,22 @@ impl Describe for MRDamperSpencer {
     const DESCRIPTION: &'static str = "MR damper, phenomenological model of Spencer et al. (1997) \
         with its published parameters scaled to truck-damper force, current command through an \
         inverse model, actuator delay and lag (the model's eta filter). Force on the body, positive up.";
+    const NOTES: &'static str =
+        "Model and parameters of B. F. Spencer Jr., S. J. Dyke, M. K. Sain, J. D. Carlson, \
+         \"Phenomenological model for magnetorheological dampers\", Journal of Engineering \
+         Mechanics 123(3), 230-238, 1997: c0a = 21.0 N.s/cm, c0b = 3.50 N.s/(cm.V), \
+         k0 = 46.9 N/cm, c1a = 283 N.s/cm, c1b = 2.95 N.s/(cm.V), k1 = 5.00 N/cm, \
+         alpha_a = 140 N/cm, alpha_b = 695 N/(cm.V), gamma = beta = 363 cm^-2, A = 301, n = 2, \
+         eta = 190 1/s, in SI. Adaptations: the command is a current, 2.25 V at 2 A, so each \
+         per-ampere coefficient is the published per-volt one times 1.125 V/A; Spencer's input \
+         filter is the actuator lag (tau = 1/eta = 5.26 ms); the accumulator preload k1*x0 is \
+         dropped (x is measured from static equilibrium); force_scale = 3.5 lifts the 1.5 kN \
+         laboratory damper to the force of the truck damper of [Guglielmino 2008] (4.8 kN at \
+         2 A on its 22 mm, 1 Hz stroke).\n\n\
+         Actuator: the command goes through the transport delay, then the first-order lag; \
+         both act on the control variable, not on the force, so the device stays dissipative. \
+         The truck study of [Guglielmino 2008] uses an 11 ms lag (5-20 ms studied); \
+         [Riazian & Zarkandy] studies delays of 10, 20 and 30 ms.";
     const VARIABLES: &'static [Var<Self>] = mr_table![
         Var::<Self>::parameter(
             "c0_a",

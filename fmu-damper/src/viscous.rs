@@ -1,6 +1,6 @@
 //! Passive viscous damper: the reference device. Linear, or bilinear with separate bound
 //! (compression, `v_rel < 0`) and rebound (extension, `v_rel > 0`) coefficients, like the
-//! benchmark damper of the truck study (seed 001 §7.6.2: bound and rebound damping ratios
+//! benchmark damper of the truck study ([Guglielmino 2008] §7.6.2: bound and rebound damping ratios
 //! 0.15 and 0.35). It ignores the force demand.
 
 use crate::finite;
@@ -22,7 +22,7 @@ pub struct ViscousDamper {
 impl Default for ViscousDamper {
     fn default() -> Self {
         ViscousDamper {
-            // seed 003 Table 5.1: 980 N·s/m, equal in bound and rebound (linear)
+            // [Zamahsari 2010] Table 5.1: 980 N·s/m, equal in bound and rebound (linear)
             c_rebound: 980.0,
             c_bound: 980.0,
             v_rel: 0.0,
@@ -51,6 +51,9 @@ impl Describe for ViscousDamper {
     const MODEL_IDENTIFIER: &'static str = "ViscousDamper";
     const DESCRIPTION: &'static str = "Passive viscous damper (linear or bilinear bound/rebound), \
         the reference device; ignores force_demand. force = -c*v_rel on the body, positive up.";
+    const NOTES: &'static str =
+        "Defaults: 980 N.s/m in bound and rebound, the passive damper of [Zamahsari 2010] \
+         Table 5.1.";
     const VARIABLES: &'static [Var<Self>] = &[
         Var::<Self>::parameter(
             "c_rebound",

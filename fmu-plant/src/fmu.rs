@@ -14,6 +14,15 @@ macro_rules! par {
     };
 }
 
+/// The paragraph every plant's notes end with: what the online metrics follow.
+macro_rules! metrics_note {
+    () => {
+        "\n\nMetrics: <point>.aw is the ISO 2631-1 Wk-weighted RMS acceleration; <corner>.damage \
+         is the fourth-power road-damage law of the truck study of [Guglielmino 2008] \
+         (eq. 7.10): the mean of ((static + dynamic tyre force)/static load)^4."
+    };
+}
+
 /// The whole variable table of a plant: vehicle parameters, per-axle parameters, per
 /// corner inputs/outputs (port contract), measuring points, tyre metrics, common rows.
 macro_rules! plant_table {
@@ -136,6 +145,20 @@ impl Describe for QuarterCar {
     const MODEL_IDENTIFIER: &'static str = "QuarterCar";
     const DESCRIPTION: &'static str =
         "Quarter car plant (2 DOF: body and wheel) with the controllable damper force as input";
+    const NOTES: &'static str = concat!(
+        "Defaults from [Ceiling algorithm], eq. (4) and Table 2 (front suspension model): body \
+         mass M = 1280.1 kg, unsprung mass m = 89.9 kg, tyre stiffness k_t = 268000 N/m, no tyre \
+         damping.\n\n\
+         Suspension spring k_s: 61200 N/m. Table 2 prints k = 6120 N/m, which puts the body mode \
+         at 0.34 Hz (an unusually soft car); with 61200 N/m it is at 0.99 Hz (wheel hop 9.64 Hz), the usual car value, \
+         and the controllable damper range of the same table (1910..11400 N.s/m, in the damper \
+         and controller FMUs) lies between 0.11 and 0.64 of critical damping. The reference \
+         systems use 61200 N/m. The passive damper here is 0: a Damper FMU supplies the force.\n\n\
+         A second documented set, [Zamahsari 2010] Table 5.1 (front corner): m_s = 375 kg, \
+         m_u = 40 kg, k_s = 17000 N/m, k_t = 170000 N/m, passive c_bound = c_rebound = 980 N.s/m \
+         (body mode 1.02 Hz, wheel hop 10.89 Hz).",
+        metrics_note!()
+    );
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
             par!("m_s", "kg", "Sprung (body) mass carried by this corner", m_s).min(0.0),
@@ -154,6 +177,15 @@ impl Describe for QuarterCar {
 impl Describe for HalfCar {
     const MODEL_IDENTIFIER: &'static str = "HalfCar";
     const DESCRIPTION: &'static str = "Pitch-plane half car plant (4 DOF: heave, pitch, front and rear wheel), optional suspension friction F_r";
+    const NOTES: &'static str = concat!(
+        "Defaults from [Zamahsari 2010], section 4.1.2 and Table 5.1: sprung mass 600 kg (half \
+         the vehicle), pitch inertia 2700 kg.m2, CG to front axle L1 = 1.5 m, to rear axle \
+         L2 = 2.5 m; per axle unsprung mass 40 kg, spring 17000 N/m, tyre 170000 N/m. The \
+         thesis's passive damper (980 N.s/m) is for a passive run: c_bound and c_rebound are 0 \
+         here because a Damper FMU supplies the force. The thesis gives no friction value: \
+         F_r = 0 (off).",
+        metrics_note!()
+    );
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
             par!("m", "kg", "Sprung mass of the half vehicle (one side of the body)", m).min(0.0),
@@ -180,6 +212,20 @@ impl Describe for Motorcycle {
     const MODEL_IDENTIFIER: &'static str = "Motorcycle";
     const DESCRIPTION: &'static str =
         "Motorcycle plant (4 DOF: heave, pitch, front and rear wheel) with rider";
+    const NOTES: &'static str = concat!(
+        "Equations of [Riazian & Zarkandy] eqs. (3)-(8), in the sign convention of these FMUs \
+         (displacements up from static equilibrium). Its parameter table did not survive in the \
+         document; the defaults are Sharp's 1994 motorcycle set: 250 kg with rider, CG \
+         a = 0.907 m behind the front axle, wheelbase 1.539 m (b = 0.632 m), unsprung masses \
+         43 kg front and 26 kg rear, fork spring 9000 N/m, rear spring 25700 N/m, tyres \
+         115 kN/m and 170 kN/m, no tyre damping. The set's passive dampers (front 550, rear \
+         1100 N.s/m) are for a passive run: 0 here because a Damper FMU supplies the force.\n\n\
+         The pitch inertia is computed, not given: with the mass distributed over the axles, \
+         I = m*a*b = 143.3 kg.m2 (dynamic index 1: front and rear then move as two independent \
+         quarter cars, 1.433, 1.956, 8.556 and 13.829 Hz). cg.a is the rider's comfort \
+         measuring point of [Riazian & Zarkandy].",
+        metrics_note!()
+    );
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
             par!("m", "kg", "Sprung mass including the rider", m).min(0.0),
@@ -205,6 +251,17 @@ impl Describe for Motorcycle {
 impl Describe for FullCar {
     const MODEL_IDENTIFIER: &'static str = "FullCar";
     const DESCRIPTION: &'static str = "Full car plant (7 DOF: heave, pitch, roll, four wheels)";
+    const NOTES: &'static str = concat!(
+        "Equations: the 7-DOF full vehicle of [Full vehicle], re-derived from free-body \
+         diagrams (its printed equations are not consistent with each other; see the fmu-plant \
+         README). That paper prints no parameters, so the defaults are the vehicle of \
+         [Zamahsari 2010] Table 5.1 as a whole: 1200 kg, pitch inertia 5400 kg.m2, a = 1.5 m, \
+         b = 2.5 m; per corner 40 kg unsprung, spring 17000 N/m, tyre 170000 N/m. Assumed (no \
+         source): track widths 1.5 m and a roll radius of gyration of 0.6 m (roll inertia \
+         432 kg.m2). Passive dampers 0 (a Damper FMU supplies the force; the thesis's passive \
+         value is 980 N.s/m).",
+        metrics_note!()
+    );
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
             par!("m", "kg", "Sprung (body) mass of the whole vehicle", m).min(0.0),
@@ -232,7 +289,7 @@ impl Describe for FullCar {
 }
 
 /// Benchmark passive damping of a truck corner from an equivalent damping ratio:
-/// `c = 2·ζ·sqrt(k_s·m_corner)`, `m_corner` = static spring load / g (seed 001 §7.6.2:
+/// `c = 2·ζ·sqrt(k_s·m_corner)`, `m_corner` = static spring load / g ([Guglielmino 2008] §7.6.2:
 /// bound 0.15, rebound 0.35). Check: ζ = 0.2 gives Table 7.4's c_r = 27627 N·s/m for
 /// the drive axle.
 fn truck_bench(m: &HalfTruck, corner: usize, zeta: f64) -> f64 {
@@ -245,6 +302,24 @@ impl Describe for HalfTruck {
     const MODEL_IDENTIFIER: &'static str = "HalfTruck";
     const DESCRIPTION: &'static str =
         "Tractor-semitrailer half truck plant (7 DOF, 3 axles, articulated)";
+    const NOTES: &'static str = concat!(
+        "Defaults from the truck study of [Guglielmino 2008], section 7.6.2 and Table 7.4: \
+         tractor chassis 4400 kg and 18311 kg.m2, laden semitrailer 12500 kg and 251900 kg.m2, \
+         l1 = 1.2 m, l2 = 4.8 m, l4 = 4.134 m, l5 = 6.973 m, l6 = 4 m, articulation 20 MN/m and \
+         200 kN.s/m; steer axle 270 kg, spring 300 kN/m, passive damper 10 kN.s/m (kept: the \
+         steer corner has no damper port), tyre 847 kN/m; drive axle 520 kg, spring \
+         967430 N/m, tyre 2 MN/m; trailer axle 340 kg, tyre 2 MN/m. No tyre damping in the \
+         table.\n\n\
+         Trailer spring trailer.k_s: 1.558 MN/m. Table 7.4 prints 155800 N/m, but its passive \
+         trailer damping 44506 N.s/m is damping ratio 0.2 of the corner's critical damping with \
+         1.558 MN/m (to 0.02 %), as the drive axle's 27627 N.s/m is with its spring; the printed \
+         value lost a digit. The reference systems use 1.558 MN/m.\n\n\
+         The table's passive drive and trailer dampers (27627 and 44506 N.s/m) are for a passive \
+         run: 0 here because Damper FMUs supply those forces. The *_benchmark calculated \
+         parameters give the study's passive benchmark damper: damping ratio 0.15 in bound and \
+         0.35 in rebound of 2*sqrt(k_s*m_corner).",
+        metrics_note!()
+    );
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
             par!("m_c", "kg", "Tractor chassis (sprung) mass", m_c).min(0.0),
@@ -285,6 +360,16 @@ impl Describe for HalfTruck {
 impl Describe for Seat {
     const MODEL_IDENTIFIER: &'static str = "Seat";
     const DESCRIPTION: &'static str = "Seat suspension with a seated occupant (3 DOF: seat frame, upper and lower body mass), excited by the floor";
+    const NOTES: &'static str = concat!(
+        "Defaults from the seat study of [Guglielmino 2008], section 7.5, eq. (7.2) and \
+         Table 7.1 (seated-body model of Wei and Griffin): seat frame 6 kg, seat spring \
+         4500 N/m; occupant upper body 33.4 kg (35776 N/m, 761 N.s/m), lower body 10.7 kg \
+         (38374 N/m, 458 N.s/m). The table's labels are read as index 2 = upper, 3 = lower; \
+         eq. (7.2) prints +K1 x, a sign slip (the spring restores). The table's passive seat \
+         damper B1 = 180 N.s/m is for a passive run: 0 here because a Damper FMU supplies the \
+         force. First mode 1.46 Hz (the study: around 1.5 Hz).",
+        metrics_note!()
+    );
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
             par!("m1", "kg", "Seat frame mass (moves on the seat suspension)", m1).min(0.0),

@@ -18,10 +18,10 @@
 //! | acceleration–velocity transition | `Ht = (1 + s/ω3) / (1 + s/(Q4·ω4) + (s/ω4)²)` | f3 = f4 = 12.5 Hz, Q4 = 0.63 |
 //! | upward step | `Hs = (1 + s/(Q5·ω5) + (s/ω5)²) / (1 + s/(Q6·ω6) + (s/ω6)²) · (ω5/ω6)²` | f5 = 2.37 Hz, Q5 = 0.91, f6 = 3.35 Hz, Q6 = 0.91 |
 //!
-//! `Wk(s) = Hh·Hl·Ht·Hs`. Its magnitude reproduces the third-octave table of seed
+//! `Wk(s) = Hh·Hl·Ht·Hs`. Its magnitude reproduces the third-octave table of
 //! `000_5ab7957d66e5ddb6.txt` (Table 1, = ISO 2631-1 Table 3) within 0.3 % at the
-//! **nominal** band frequencies 0.1 … 315 Hz. One entry of the seed is garbled: at 125 Hz the
-//! seed prints 45.0 (×1/1000), ISO 2631-1 Table 3 gives 54.0 and the filter gives 54.04; we
+//! **nominal** band frequencies 0.1 … 315 Hz. One entry of the paper is garbled: at 125 Hz the
+//! paper prints 45.0 (×1/1000), ISO 2631-1 Table 3 gives 54.0 and the filter gives 54.04; we
 //! use 54.0 (a transposition of the two digits).
 //!
 //! **Discretisation.** `Wk` is strictly proper of order 8 with four distinct complex pole
@@ -57,13 +57,13 @@
 //! The integral is the trapezoidal rule on x² over the samples; an interval that contains
 //! `t_s` contributes only its part after `t_s` (x interpolated linearly at `t_s`). Before
 //! `t_s` nothing accumulates and both outputs are 0. The Wk-weighted RMS `a_w` is this RMS
-//! of the Wk-filtered acceleration (the filter itself runs from the start). Seed 000 eq. (9)
+//! of the Wk-filtered acceleration (the filter itself runs from the start). [Riazian & Zarkandy] eq. (9)
 //! and its Table 2 (comfort classes: < 0.315 m/s² not uncomfortable … > 2 m/s² extremely
 //! uncomfortable) use exactly this `a_w`.
 //!
-//! ## Fourth-power road damage (seed 001, eqs. (7.9)–(7.10))
+//! ## Fourth-power road damage ([Guglielmino 2008], eqs. (7.9)–(7.10))
 //!
-//! Seed `001_2b9906b0c83ccdc0.txt` §7.6.3 uses the aggregate fourth-power force of Cole et
+//! [Guglielmino 2008] §7.6.3 uses the aggregate fourth-power force of Cole et
 //! al. (1994), normalised by the static force: at road location k,
 //! `A_k⁴ = Σ_{j=1}^{Na} ((F_static + F_dyn)/F_static)⁴_{jk}` over the Na axles j. An online
 //! per-axle form of it is the mean over the road locations passed, which at constant speed is
@@ -74,10 +74,10 @@
 //! (trapezoidal rule, same start-time handling as the RMS). `D_j = 1` for a tyre rolling with
 //! its static load; a dynamic load raises it (for `F_dyn = a·F_static·sin ωt`:
 //! `D = 1 + 3a² + 3a⁴/8`). The sum of `D_j` over the axles is the road-average of eq. (7.10).
-//! Assumptions written down because the seed does not state them: (1) the measure is taken
+//! Assumptions written down because the study does not state them: (1) the measure is taken
 //! per tyre (per wheel path); for the pitch-plane models one tyre is one axle; (2) a tyre
 //! that lifts off loads the road with 0, not with a negative force, hence `max(0, ·)`;
-//! (3) the time mean stands for the mean over road locations k (constant speed); the seed's
+//! (3) the time mean stands for the mean over road locations k (constant speed); the study's
 //! spatial statistics (e.g. a 95th percentile of A_k over k) are not online quantities and
 //! are left to post-processing.
 //!
@@ -499,7 +499,7 @@ impl RunningStats {
 }
 
 // ---------------------------------------------------------------------------------------------
-// Fourth-power road damage, seed 001 eq. (7.10)
+// Fourth-power road damage, [Guglielmino 2008] eq. (7.10)
 // ---------------------------------------------------------------------------------------------
 
 /// Time mean of `(max(0, F_static + F_dyn)/F_static)⁴` from the start time (per tyre/axle).
@@ -650,7 +650,7 @@ impl TyreForceMetrics {
         self.stats.max_abs()
     }
 
-    /// Mean normalised fourth-power tyre force, seed 001 eq. (7.10) per axle (1 = static).
+    /// Mean normalised fourth-power tyre force, [Guglielmino 2008] eq. (7.10) per axle (1 = static).
     pub fn damage(&self) -> f64 {
         self.damage.damage()
     }
@@ -660,9 +660,9 @@ impl TyreForceMetrics {
 mod tests {
     use super::*;
 
-    /// Seed 000 Table 1 (= ISO 2631-1 Table 3, Wk column), (nominal frequency Hz, Wk·1000).
-    /// The seed's two interleaved columns are de-interleaved here. The 125 Hz entry is
-    /// printed 45.0 in the seed; ISO 2631-1 gives 54.0 (see `seed_125hz_entry_is_garbled`).
+    /// [Riazian & Zarkandy] Table 1 (= ISO 2631-1 Table 3, Wk column), (nominal frequency Hz, Wk·1000).
+    /// The paper's two interleaved columns are de-interleaved here. The 125 Hz entry is
+    /// printed 45.0 in the paper; ISO 2631-1 gives 54.0 (see `printed_125hz_entry_is_garbled`).
     const TABLE1: [(f64, f64); 36] = [
         (0.1, 31.2),
         (0.125, 48.6),
@@ -695,7 +695,7 @@ mod tests {
         (63.0, 186.0),
         (80.0, 132.0),
         (100.0, 88.7),
-        (125.0, 54.0), // seed: 45.0 (digits transposed)
+        (125.0, 54.0), // paper: 45.0 (digits transposed)
         (160.0, 28.5),
         (200.0, 15.2),
         (250.0, 7.90),
@@ -713,7 +713,7 @@ mod tests {
             let ours = 1000.0 * wk_magnitude(f);
             let e = rel(ours, wk1000);
             println!(
-                "{f:7.3} Hz  seed {wk1000:8.2}  ours {ours:8.2}  {:+.2} %",
+                "{f:7.3} Hz  paper {wk1000:8.2}  ours {ours:8.2}  {:+.2} %",
                 100.0 * (ours / wk1000 - 1.0)
             );
             assert!(e < 0.02, "{f} Hz: ours {ours}, table {wk1000}");
@@ -724,9 +724,12 @@ mod tests {
     }
 
     #[test]
-    fn seed_125hz_entry_is_garbled() {
+    fn printed_125hz_entry_is_garbled() {
         let ours = 1000.0 * wk_magnitude(125.0);
-        assert!(rel(ours, 45.0) > 0.15, "seed value 45.0 would fit: {ours}");
+        assert!(
+            rel(ours, 45.0) > 0.15,
+            "the printed value 45.0 would fit: {ours}"
+        );
         assert!(rel(ours, 54.0) < 0.002, "{ours}");
     }
 

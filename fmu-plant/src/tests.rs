@@ -150,8 +150,11 @@ fn natural_frequencies_are_reported() {
 #[test]
 fn quarter_car_eigenfrequencies_closed_form() {
     for (name, p) in [
-        ("seed004", QuarterCarParams::default()),
-        ("seed003", QuarterCarParams::seed003()),
+        (
+            "default (Ceiling algorithm, k_s 61200)",
+            QuarterCarParams::default(),
+        ),
+        ("Zamahsari 2010", QuarterCarParams::zamahsari_2010()),
     ] {
         let b = p.build().unwrap();
         let f = b.mech.natural_frequencies();
@@ -160,13 +163,29 @@ fn quarter_car_eigenfrequencies_closed_form() {
         assert!((f[0] - f1).abs() < 1e-9 * f1);
         assert!((f[1] - f2).abs() < 1e-9 * f2);
     }
-    let (f1, f2) = qc_frequencies(&QuarterCarParams::seed003());
+    let (f1, f2) = qc_frequencies(&QuarterCarParams::zamahsari_2010());
     assert!((0.9..1.2).contains(&f1) && (9.5..11.5).contains(&f2));
+    // The default spring is 61200 N/m: a car's 0.99 Hz body mode. The 6120 N/m Table 2
+    // prints would give 0.344 Hz.
+    let default = QuarterCarParams::default();
+    let (f1, f2) = qc_frequencies(&default);
+    assert!(
+        (f1 - 0.9917).abs() < 1e-4 && (f2 - 9.6428).abs() < 1e-4,
+        "{f1} {f2}"
+    );
+    let printed = QuarterCarParams {
+        axle: Axle {
+            k_s: 6120.0,
+            ..default.axle
+        },
+        ..default
+    };
+    assert!((qc_frequencies(&printed).0 - 0.3441).abs() < 1e-4);
 }
 
 #[test]
 fn quarter_car_transmissibility_closed_form() {
-    let p = QuarterCarParams::seed003();
+    let p = QuarterCarParams::zamahsari_2010();
     let mut m = QuarterCar {
         p,
         ..Default::default()
@@ -189,7 +208,7 @@ fn quarter_car_transmissibility_closed_form() {
         let sim = mag(sine_response(&mut q, 0, Point::dof(0), f, 1e-3));
         let closed = qc_transmissibility(&p, f);
         let err = (sim - closed).abs() / closed;
-        println!("quarter car seed003: |Zb/Zr|({f} Hz) sim {sim:.6} closed form {closed:.6} rel.err {err:.2e}");
+        println!("quarter car Zamahsari 2010: |Zb/Zr|({f} Hz) sim {sim:.6} closed form {closed:.6} rel.err {err:.2e}");
         assert!(err < 0.01);
     }
 }
@@ -245,7 +264,7 @@ fn transmissibility_all_vehicles() {
     st.init(0.0).unwrap();
     // The seat damper acts directly on the floor motion, whose rate is held over a step
     // (a zero-order hold: half a step of delay, an error of first order in ω·h, ~1 % at
-    // 8 Hz with 1 ms); the tyres of the other vehicles are undamped (seed values), so
+    // 8 Hz with 1 ms); the tyres of the other vehicles are undamped (as the publications give them), so
     // there only the second-order error of the road extrapolation shows. Both steps shown.
     check_transmissibility(
         "Seat upper/floor",
@@ -296,7 +315,7 @@ fn motorcycle_with_dynamic_index_one_decouples_into_quarter_cars() {
 
 #[test]
 fn full_car_contains_half_car_modes_and_symmetric_road_gives_no_roll() {
-    // The default full car is the seed 003 half car doubled: its heave/pitch modes are
+    // The default full car is the [Zamahsari 2010] half car doubled: its heave/pitch modes are
     // exactly those of the half car.
     let fc = FullCarParams::default()
         .build()
@@ -376,7 +395,7 @@ fn static_loads() {
     let o = q.plant.out[0];
     assert!((o.static_load - (1280.1 + 89.9) * G).abs() < 1e-8);
     assert!((o.f_spring_static - 1280.1 * G).abs() < 1e-8);
-    // Half car: front axle share b/L of the sprung mass (seed 003: 375 kg).
+    // Half car: front axle share b/L of the sprung mass ([Zamahsari 2010]: 375 kg).
     let h = HalfCar::default();
     let front_sprung = h.plant.out[0].f_spring_static / G;
     println!("half car front sprung load {front_sprung:.6} kg");
@@ -405,6 +424,13 @@ fn static_loads() {
     let c02 = fmu_bench(&t, 1, 0.2);
     println!("drive damping at zeta 0.2: {c02:.1} N.s/m (Table 7.4: 27627)");
     assert!((c02 - 27627.0).abs() < 0.005 * 27627.0);
+    // The trailer's Table 7.4 damping 44506 N.s/m is the same ratio 0.2 with the default
+    // spring 1.558 MN/m; with the printed 155800 N/m it would be 0.63.
+    let t02 = fmu_bench(&t, 2, 0.2);
+    println!("trailer damping at zeta 0.2: {t02:.1} N.s/m (Table 7.4: 44506)");
+    assert!((t02 - 44506.0).abs() < 0.001 * 44506.0);
+    let zeta_printed = 44506.0 / fmu_bench(&t, 2, 1.0) * (t.p.trailer.k_s / 155800.0).sqrt();
+    assert!((zeta_printed - 0.63).abs() < 0.01, "{zeta_printed}");
     // Seat: floor carries everything.
     let s = Seat::default();
     assert!((s.plant.out[0].static_load - 50.1 * G).abs() < 1e-9);
@@ -459,7 +485,7 @@ fn energy_run(name: &str, plant: &mut Plant, roads: usize, with_ext: &[usize]) {
 #[test]
 fn energy_balance_all_vehicles() {
     let mut q = QuarterCar {
-        p: QuarterCarParams::seed003(),
+        p: QuarterCarParams::zamahsari_2010(),
         ..Default::default()
     };
     q.init(0.0).unwrap();
@@ -469,7 +495,7 @@ fn energy_balance_all_vehicles() {
     h.p.rear.c_bound = 600.0;
     h.p.rear.c_rebound = 1500.0; // bilinear
     h.p.front.c_t = 100.0;
-    h.p.front.f_r = 40.0; // Coulomb friction (seed 003), dissipates too
+    h.p.front.f_r = 40.0; // Coulomb friction ([Zamahsari 2010]), dissipates too
     h.init(0.0).unwrap();
     energy_run("HalfCar", &mut h.plant, 2, &[0, 1]);
     let mut m = Motorcycle::default();
@@ -492,7 +518,7 @@ fn energy_balance_all_vehicles() {
 fn rk4_converges_with_order_four() {
     let run = |nsub: usize| {
         let mut q = QuarterCar {
-            p: QuarterCarParams::seed003(),
+            p: QuarterCarParams::zamahsari_2010(),
             ..Default::default()
         };
         q.init(0.0).unwrap();
@@ -529,7 +555,7 @@ fn rk4_converges_with_order_four() {
 #[test]
 fn tyre_lift_off_is_counted_and_tyre_never_pulls() {
     let mut q = QuarterCar {
-        p: QuarterCarParams::seed003(),
+        p: QuarterCarParams::zamahsari_2010(),
         ..Default::default()
     };
     q.init(0.0).unwrap();
@@ -549,7 +575,7 @@ fn tyre_lift_off_is_counted_and_tyre_never_pulls() {
     assert!(lifted_seen && q.plant.lift_off_count >= 1);
     // without lift-off the same tyre pulls
     let mut r = QuarterCar {
-        p: QuarterCarParams::seed003(),
+        p: QuarterCarParams::zamahsari_2010(),
         ..Default::default()
     };
     r.plant.lift_off = false;
@@ -568,7 +594,7 @@ fn tyre_lift_off_is_counted_and_tyre_never_pulls() {
 #[test]
 fn bilinear_damper_and_sign_convention() {
     let mut q = QuarterCar {
-        p: QuarterCarParams::seed003(),
+        p: QuarterCarParams::zamahsari_2010(),
         ..Default::default()
     };
     q.p.axle.c_bound = 500.0;
@@ -632,8 +658,8 @@ fn bad_parameters_are_refused_with_their_name() {
 }
 
 #[test]
-fn seat_natural_frequency_near_seed_design() {
-    // Seed 001: "suspension stiffness chosen so its natural frequency is around 1.5 Hz"
+fn seat_natural_frequency_near_the_study_design() {
+    // [Guglielmino 2008]: "suspension stiffness chosen so its natural frequency is around 1.5 Hz"
     // (rigid body: sqrt(K1/(m1+m2+m3))/2π = 1.51 Hz).
     let f = SeatParams::default()
         .build()
@@ -690,7 +716,7 @@ fn fmu_state_is_a_clone_and_deterministic() {
 
 #[test]
 fn suspension_friction_stiffens_small_motions() {
-    // Seed 003's constant friction F_r: a 1 mm, 1 Hz road barely moves a suspension
+    // [Zamahsari 2010]'s constant friction F_r: a 1 mm, 1 Hz road barely moves a suspension
     // held by 300 N of friction, and the friction force never exceeds F_r.
     let run = |f_r: f64| {
         let mut m = HalfCar::default();

@@ -1,4 +1,4 @@
-//! The six vehicles: parameters (defaults = the seeds' sets) and how each becomes a
+//! The six vehicles: parameters (defaults = the publications' sets) and how each becomes a
 //! [`Mech`] (mass matrix + element list), with its corners and measuring points.
 //!
 //! Conventions (all vehicles): DOFs from static equilibrium, positive up; pitch `θ`
@@ -103,7 +103,7 @@ pub struct Built {
 // Quarter car (2 DOF)
 // ------------------------------------------------------------------------------------------
 
-/// Quarter car, seed `004_7353a57b68e50ab6.txt` eq. (4), Table 2 ("front suspension model
+/// Quarter car, [Ceiling algorithm] eq. (4), Table 2 ("front suspension model
 /// parameter"). DOFs `[z_body, z_wheel]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct QuarterCarParams {
@@ -112,16 +112,18 @@ pub struct QuarterCarParams {
 }
 
 impl Default for QuarterCarParams {
-    /// Seed 004 Table 2: M = 1280.1 kg, m = 89.9 kg, k = 6120 N/m, k_t = 268000 N/m
+    /// [Ceiling algorithm] Table 2: M = 1280.1 kg, m = 89.9 kg, k_t = 268000 N/m
     /// (c_min = 1910, c_max = 11400 N·s/m is the range of the controllable damper, which
     /// comes in as `front.f_damper`; the optional passive damper is 0). No tyre damping
-    /// in the seed.
+    /// in the paper. The spring is 61200 N/m where the table prints 6120 N/m: the printed
+    /// value gives a 0.34 Hz body mode and 2 m of static deflection, and puts the table's own
+    /// damper range at 0.34..2.04 of critical; 61200 N/m gives 0.99 Hz and 0.11..0.64.
     fn default() -> Self {
         QuarterCarParams {
             m_s: 1280.1,
             axle: Axle {
                 m_u: 89.9,
-                k_s: 6120.0,
+                k_s: 61200.0,
                 c_bound: 0.0,
                 c_rebound: 0.0,
                 f_r: 0.0,
@@ -133,10 +135,10 @@ impl Default for QuarterCarParams {
 }
 
 impl QuarterCarParams {
-    /// The second documented set: seed `003_5f04316dec092918.txt` Table 5.1, front corner
+    /// The second documented set: [Zamahsari 2010] Table 5.1, front corner
     /// (equivalent front sprung mass 375 kg, unsprung 40 kg, k = 17000 N/m,
     /// k_t = 170000 N/m, passive c = 980 N·s/m).
-    pub fn seed003() -> Self {
+    pub fn zamahsari_2010() -> Self {
         QuarterCarParams {
             m_s: 375.0,
             axle: Axle {
@@ -181,8 +183,8 @@ impl QuarterCarParams {
 /// `m z̈ = F_f + F_r`, `I θ̈ = a·F_f − b·F_r`, `m_uf z̈_f = −F_f + P_f`,
 /// `m_ur z̈_r = −F_r + P_r`, with `F = −k_s·d − c(ḋ)·ḋ − F_r·sgn(ḋ) + f_damper`,
 /// `d = z_body_corner − z_wheel`, and `P = −k_t (z_wheel − z_road) − c_t (ż_wheel − ż_road)`.
-/// This is seed 003 §4.1.2 (eqs. (1)–(4)) and seed 000 eqs. (3)–(8), rewritten in the
-/// sign convention of the port contract (the seeds measure displacements downwards and
+/// This is [Zamahsari 2010] §4.1.2 (eqs. (1)–(4)) and [Riazian & Zarkandy] eqs. (3)–(8), rewritten in the
+/// sign convention of the port contract (the publications measure displacements downwards and
 /// include gravity; here displacements are from the static equilibrium).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PitchPlaneParams {
@@ -197,9 +199,9 @@ pub struct PitchPlaneParams {
 }
 
 impl PitchPlaneParams {
-    /// Seed 003 Table 5.1 (half car): sprung mass 600 kg (half the vehicle), pitch inertia
+    /// [Zamahsari 2010] Table 5.1 (half car): sprung mass 600 kg (half the vehicle), pitch inertia
     /// 2700 kg·m², L1 = 1.5 m, L2 = 2.5 m, unsprung 40 kg, k = 17000 N/m,
-    /// k_t = 170000 N/m; passive c = 980 N·s/m is the seed's passive damper (the optional
+    /// k_t = 170000 N/m; passive c = 980 N·s/m is the thesis's passive damper (the optional
     /// passive damper defaults to 0 because the damper force comes in from a Damper FMU).
     /// Check of the table: front static sprung load 600·2.5/4 = 375 kg = its `m_s1`.
     pub fn half_car() -> Self {
@@ -222,7 +224,7 @@ impl PitchPlaneParams {
         }
     }
 
-    /// Motorcycle (seed 000 eqs. (3)–(8); its parameter table was lost in extraction).
+    /// Motorcycle ([Riazian & Zarkandy] eqs. (3)–(8); its parameter table was lost in extraction).
     /// Public set of Sharp's 1994 motorcycle as given in the issue: wheelbase 1.539 m, CG
     /// 0.907 m behind the front axle (so b = 0.632 m), sprung mass with rider 250 kg, front
     /// unsprung 43 kg, rear 26 kg, front fork 9000 N/m (passive 550 N·s/m), rear
@@ -307,7 +309,7 @@ impl PitchPlaneParams {
 /// Body corners: `fl = z + a·θ + (t_f/2)·φ`, `fr = z + a·θ − (t_f/2)·φ`,
 /// `rl = z − b·θ + (t_r/2)·φ`, `rr = z − b·θ − (t_r/2)·φ`.
 ///
-/// Equations (derived from the free-body diagrams). Seed 002 eqs. (1)–(7) cannot be used
+/// Equations (derived from the free-body diagrams). [Full vehicle] eqs. (1)–(7) cannot be used
 /// as printed: the lever-arm signs of one corner differ between the body and the wheel
 /// equations (corner 1: `Z − θa` in (1), `Z + θa` in (2) and (4)); the suspension forces
 /// enter the heave equation with mixed signs (`−F1 + F2 + F3 − F4`, they must all act
@@ -333,7 +335,7 @@ pub struct FullCarParams {
 }
 
 impl Default for FullCarParams {
-    /// Seed 002 prints no parameter table. Defaults: the seed 003 Table 5.1 vehicle as a
+    /// [Full vehicle] prints no parameter table. Defaults: the [Zamahsari 2010] Table 5.1 vehicle as a
     /// whole (the half car doubled: 1200 kg, pitch inertia 2·2700 = 5400 kg·m², a = 1.5 m,
     /// b = 2.5 m, per corner 40 kg, 17000 N/m, 170000 N/m), with an assumed track of 1.5 m
     /// and an assumed roll radius of gyration of 0.6 m (I_x = 1200·0.6² = 432 kg·m²).
@@ -417,14 +419,14 @@ impl FullCarParams {
 // Half truck: tractor–semitrailer (7 DOF)
 // ------------------------------------------------------------------------------------------
 
-/// Tractor–semitrailer in the pitch plane, seed 001 §7.6.2 and Table 7.4. DOFs
+/// Tractor–semitrailer in the pitch plane, [Guglielmino 2008] §7.6.2 and Table 7.4. DOFs
 /// `[z_c, θ_c, z_t, θ_t, z_1 (steer), z_2 (drive), z_3 (trailer axle)]` (tractor and
 /// trailer chassis heave/pitch at their own CGs).
 ///
 /// Points: steer body `z_c + l1 θ_c`, drive body `z_c − l2 θ_c`, fifth wheel on the
 /// tractor `z_c − l4 θ_c`, king pin on the trailer `z_t + l5 θ_t`, trailer-axle body
 /// `z_t − l6 θ_t`. The articulation is a stiff spring–damper (k5, c5) between king pin
-/// and fifth wheel (seed: "stiffness/damping of articulated connection"). With `F_1..F_3`
+/// and fifth wheel (the study: "stiffness/damping of articulated connection"). With `F_1..F_3`
 /// the suspension forces on the chassis, `F_5` the articulation force on the trailer
 /// (its opposite on the tractor) and `P_i` the dynamic tyre forces:
 /// `m_c z̈_c = F_1 + F_2 − F_5`, `J_c θ̈_c = l1 F_1 − l2 F_2 + l4 F_5`,
@@ -451,10 +453,10 @@ pub struct HalfTruckParams {
 }
 
 impl Default for HalfTruckParams {
-    /// Seed 001 Table 7.4. The steer axle keeps its passive damper c_f = 10 kN·s/m; the
+    /// [Guglielmino 2008] Table 7.4. The steer axle keeps its passive damper c_f = 10 kN·s/m; the
     /// drive (c_r = 27627 N·s/m) and trailer (c_t = 44506 N·s/m) passive values are the
-    /// seed's passive reference, here 0 by default because those corners get their force
-    /// from a Damper FMU. No tyre damping in the seed.
+    /// table's passive reference, here 0 by default because those corners get their force
+    /// from a Damper FMU. No tyre damping in the table.
     fn default() -> Self {
         HalfTruckParams {
             m_c: 4400.0,
@@ -488,7 +490,9 @@ impl Default for HalfTruckParams {
             },
             trailer: Axle {
                 m_u: 340.0,
-                k_s: 155800.0,
+                // Table 7.4 prints 155800 N/m; its passive trailer damping 44506 N·s/m is
+                // damping ratio 0.2 (as the drive axle's) only with 1.558 MN/m.
+                k_s: 1.558e6,
                 c_bound: 0.0,
                 c_rebound: 0.0,
                 f_r: 0.0,
@@ -568,7 +572,7 @@ pub const TRUCK_ARTICULATION: usize = 6;
 // Seat with seated body (3 DOF, base-excited)
 // ------------------------------------------------------------------------------------------
 
-/// Seat suspension with the Wei & Griffin seated-body model, seed 001 §7.5, eq. (7.2),
+/// Seat suspension with the Wei & Griffin seated-body model, [Guglielmino 2008] §7.5, eq. (7.2),
 /// Table 7.1. DOFs `[x1 (seat frame), x2 (upper body mass), x3 (lower body mass)]`; the
 /// floor (seat base) is the prescribed input `seat.z_road` / `seat.dz_road`.
 ///
@@ -594,7 +598,7 @@ pub struct SeatParams {
 }
 
 impl Default for SeatParams {
-    /// Seed 001 Table 7.1; the passive linear seat damper B1 = 180 N·s/m is the passive
+    /// [Guglielmino 2008] Table 7.1; the passive linear seat damper B1 = 180 N·s/m is the passive
     /// reference, 0 by default (the MR damper comes in as `seat.f_damper`).
     fn default() -> Self {
         SeatParams {

@@ -1,6 +1,6 @@
-//! ISO 8608 road by the first-order forming filter of seed 004, eq. (3).
+//! ISO 8608 road by the first-order forming filter of [Ceiling algorithm], eq. (3).
 //!
-//! The seed writes `q̇(t) = 2π n0 √Gq(n0) · v · w(t) − 2π v f0 · q(t)`. Two things in that
+//! The paper writes `q̇(t) = 2π n0 √Gq(n0) · v · w(t) − 2π v f0 · q(t)`. Two things in that
 //! line are garbled and are rebuilt here from the physics:
 //!
 //! * **`v` under the root.** Dimensions: `n0 √(Gq v)` is m/s^½ and white noise is s^-½, so

@@ -1,12 +1,12 @@
 //! ISO 8608 road classes and the Wong PSD.
 //!
-//! ISO 8608 (seed 004 eq. (1), Table 1; the seed's exponent sign is garbled, the standard
+//! ISO 8608 ([Ceiling algorithm] eq. (1), Table 1; the paper's exponent sign is garbled, the standard
 //! is) `Gd(n) = Gd(n0)·(n/n0)^−w`, `w = 2`, `n0 = 0.1 cycles/m`, `Gd` one-sided in
-//! m³ = m²/(cycles/m). Class geometric means `Gd(n0)`: A 16, B 64, C 256, D 1024 (seed 004
+//! m³ = m²/(cycles/m). Class geometric means `Gd(n0)`: A 16, B 64, C 256, D 1024 ([Ceiling algorithm]
 //! Table 1, first four), continuing ×4 per class: E 4096, F 16384, G 65536, H 262144
 //! (×10⁻⁶ m³) — ISO 8608 Table 1.
 //!
-//! Wong (seed 001 §7.6.2, after Wong, *Theory of Ground Vehicles*): `S_g(Ω) = Csp·Ω^−N`.
+//! Wong ([Guglielmino 2008] §7.6.2, after Wong, *Theory of Ground Vehicles*): `S_g(Ω) = Csp·Ω^−N`.
 //! We take Ω in **cycles/m** and `S_g` one-sided in m²/(cycles/m), the units of Wong's
 //! table the Csp values come from. Check: smooth highway, Csp = 4.8e-7, N = 2.1 gives
 //! `S_g(0.1) = 6.0e-5 m³`, right at ISO class B (64e-6) — a plausible smooth highway; read
@@ -37,7 +37,7 @@ pub fn iso_psd(gd_n0: f64, n: f64) -> f64 {
     gd_n0 * (n / N0).powf(-W)
 }
 
-/// Wong smooth highway and highway with gravel (seed 001 §7.6.2).
+/// Wong smooth highway and highway with gravel ([Guglielmino 2008] §7.6.2).
 pub const WONG_SMOOTH_HIGHWAY: (f64, f64) = (4.8e-7, 2.1);
 pub const WONG_GRAVEL_HIGHWAY: (f64, f64) = (4.4e-6, 2.1);
 

@@ -347,6 +347,23 @@ impl Describe for Road {
         random road (harmonic superposition in distance, or first-order forming filter), Wong \
         PSD, cosine bump/pothole, motorcycle double bump, sine, step, sweep, pulse, \
         band-limited noise. The wheel is at x = speed*t - offset.";
+    const NOTES: &'static str = "Sources of the profiles and defaults. ISO 8608 classes A..H: \
+        Gd(n0) = 16e-6 * 4^k m3 at n0 = 0.1 cycles/m (A..D as in [Ceiling algorithm] Table 1, \
+        E..H from ISO 8608), default class B, the class of [Ceiling algorithm]. iso8608_filter \
+        is the first-order forming filter of [Ceiling algorithm] eq. (3), rebuilt \
+        dimensionally (the document prints sqrt(Gq(n0))*v for sqrt(Gq(n0)*v)); its cut-off is \
+        random.n_min.\n\n\
+        wong: S(n) = Csp*n^-N as used by the truck study of [Guglielmino 2008] section 7.6.2, \
+        values from Wong's Theory of Ground Vehicles with n in cycles/m: smooth highway \
+        Csp = 4.8e-7 (default), highway with gravel 4.4e-6, N = 2.1. Csp has the unit \
+        m2/(cycles/m)^(1-N), which is no SI symbol, so it is declared dimensionless.\n\n\
+        bump and pothole: the cosine bump of [Guglielmino 2008] eq. (7.13), default 8 mm by \
+        1 m as its Table 7.6. double_bump: the motorcycle road of [Riazian & Zarkandy] \
+        eq. (12), 0.07 m and 0.05 m cosine bumps at 40 km/h, written in distance so that it \
+        is the same road at any speed. Default sine 5 mm at 2 Hz as the truck study's \
+        Figs. 7.40-7.42; sweep 0.01-50 Hz over 100 s and the 5 mm pulse as [Ceiling \
+        algorithm] section 2.3 (the pulse as a raised cosine, so that its derivative is \
+        bounded); speed 20 m/s.";
     const DEFAULT_EXPERIMENT: Experiment = Experiment {
         start_time: 0.0,
         stop_time: 10.0,

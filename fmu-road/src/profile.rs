@@ -21,10 +21,10 @@ use crate::spectral::{fade_in, Harmonics};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
-/// 40 km/h in m/s: the speed at which seed 000 eq. (12) gives the double bump in time.
+/// 40 km/h in m/s: the speed at which [Riazian & Zarkandy] eq. (12) gives the double bump in time.
 pub const V_DOUBLE_BUMP: f64 = 40.0 / 3.6;
 
-/// Cosine bump/pothole of seed 001 eq. (7.13) (Pesterev et al. 2002):
+/// Cosine bump/pothole of [Guglielmino 2008] eq. (7.13) (Pesterev et al. 2002):
 /// `r(s) = −(a/2)(1 − cos(2π s/b))` for `0 ≤ s ≤ b`, else 0; `a > 0` is a pothole of depth
 /// `a`, `a < 0` a bump of height `−a`; `b` the width. Returns `(r, dr/ds)`.
 pub fn cosine_bump(s: f64, a: f64, b: f64) -> (f64, f64) {
@@ -36,7 +36,7 @@ pub fn cosine_bump(s: f64, a: f64, b: f64) -> (f64, f64) {
     }
 }
 
-/// Motorcycle double bump of seed 000 eq. (12), rewritten in distance. At 40 km/h the
+/// Motorcycle double bump of [Riazian & Zarkandy] eq. (12), rewritten in distance. At 40 km/h the
 /// front wheel sees `0.035(1 − cos 8πt)` for 0.5 ≤ t ≤ 0.75 s and `0.025(1 − cos 8πt)` for
 /// 3 ≤ t ≤ 3.25 s: one full cosine period (8π·0.25 = 2π) per bump, so in distance two
 /// cosine bumps of eq. (7.13) shape, width `0.25 s·V` = 2.78 m, heights 0.07 m and 0.05 m
@@ -83,7 +83,7 @@ pub fn pulse(tau: f64, hgt: f64, dur: f64) -> (f64, f64) {
 /// Swept sine `A sin φ(τ)` from `f0` to `f1` [Hz] over `dur` [s], then continuing at `f1`
 /// (phase-continuous, so z and dz stay continuous at the end of the sweep).
 /// Linear: instantaneous frequency `f0 + (f1 − f0) τ/dur`.
-/// Logarithmic (exponential): `f0 (f1/f0)^(τ/dur)`, equal time per octave — with the seed's
+/// Logarithmic (exponential): `f0 (f1/f0)^(τ/dur)`, equal time per octave — with the paper's
 /// 0.01–50 Hz (12 octaves) a linear sweep would spend 80% of its time above 10 Hz.
 /// `dz = A cos φ · 2π f(τ)` exactly.
 pub fn sweep(tau: f64, amp: f64, f0: f64, f1: f64, dur: f64, log: bool) -> (f64, f64) {
@@ -280,7 +280,7 @@ mod tests {
     }
 
     #[test]
-    fn double_bump_reproduces_seed_000_time_form_at_40_kmh() {
+    fn double_bump_reproduces_riazian_zarkandy_time_form_at_40_kmh() {
         let v = V_DOUBLE_BUMP;
         let mut checked = 0;
         for k in 0..=4000 {

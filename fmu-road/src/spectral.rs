@@ -1,5 +1,5 @@
 //! Random profiles by harmonic superposition (the "random harmonic superposition method"
-//! listed in seed 004 §2.1):
+//! listed in [Ceiling algorithm] §2.1):
 //!
 //! ```text
 //! r(s) = Σ_i A_i · sin(2π f_i s + φ_i),   A_i = sqrt(2 · ∫_{bin i} G(f) df)

@@ -252,7 +252,7 @@ fn rear_wheel_sees_a_delayed_copy() {
 
 #[test]
 fn double_bump_at_40_kmh_through_the_fmu() {
-    // front wheel at 40 km/h sees seed 000 eq. (12) in time; rear wheel 1.4 m behind it
+    // front wheel at 40 km/h sees [Riazian & Zarkandy] eq. (12) in time; rear wheel 1.4 m behind it
     // sees the same, 1.4/v later.
     let v = 40.0 / 3.6;
     let mut front = init(Road {
@@ -359,7 +359,7 @@ fn closed_forms_through_the_model() {
         );
         n_checked += 1;
     }
-    // sine 5 mm, 2 Hz (seed 001 Figs. 7.40–7.42), rear wheel 3 m back at 15 m/s
+    // sine 5 mm, 2 Hz ([Guglielmino 2008] Figs. 7.40–7.42), rear wheel 3 m back at 15 m/s
     let r = init(Road {
         speed: 15.0,
         offset: 3.0,

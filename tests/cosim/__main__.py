@@ -1,7 +1,7 @@
 """Command line of the co-simulation runner (FMPy as the master).
 
     python -m cosim reference [--out DIR] [--only motorcycle,truck]
-        run the seeds' reference comparisons, print our numbers beside the seeds'
+        run the reference comparisons with the publications, print our numbers beside the publications'
     python -m cosim run SYSTEM.ssp [--csv FILE] [--stop T] [--master fmpy|libcosim]
         run any SSP and write every connected signal to CSV
     python -m cosim ssp [--dist DIR]
@@ -84,7 +84,7 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m cosim", description=__doc__.split("\n")[0])
     parser.add_argument("--dist", default=str(runs.DIST), help="folder with the FMUs (default: dist/)")
     sub = parser.add_subparsers(dest="command", required=True)
-    p = sub.add_parser("reference", help="run the seeds' reference comparisons")
+    p = sub.add_parser("reference", help="run the reference comparisons with the publications")
     p.add_argument("--out", default=str(runs.ROOT / "out"))
     p.add_argument("--only", help=f"comma-separated subset of {','.join(MODULES)} (default {','.join(MAIN_JOB)})")
     p.add_argument("--quiet", action="store_true", help="no progress lines")

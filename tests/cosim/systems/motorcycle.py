@@ -1,19 +1,19 @@
-"""Motorcycle reference system (seed 000, Riazian & Zarkandy): the double bump at 40 km/h
+"""Motorcycle reference system ([Riazian & Zarkandy]): the double bump at 40 km/h
 over a 4-DOF motorcycle, passive viscous vs friction dampers with electromagnetic drive
 under balance logic, with actuator delay 0/10/20/30 ms and with/without chatter removal.
 
 Components (plain identifiers, wired by the port contract only):
 
-- ``road_front``, ``road_rear``: Road.fmu, profile ``double_bump`` (seed 000 eq. 12), speed
+- ``road_front``, ``road_rear``: Road.fmu, profile ``double_bump`` ([Riazian & Zarkandy] eq. 12), speed
   40 km/h; the rear one ``offset`` = wheelbase a + b of the Motorcycle FMU, so the rear wheel
   sees the same road wheelbase/speed later.
-- ``bike``: Motorcycle.fmu (Sharp 1994 set; seed 000's Ducati table is lost).
+- ``bike``: Motorcycle.fmu (Sharp 1994 set; [Riazian & Zarkandy]'s Ducati table is lost).
 - semi-active only: ``ctrl_front``, ``ctrl_rear`` (Balance.fmu) and ``damper_front``,
   ``damper_rear`` (FrictionDamper.fmu).
 
 Passive variant: the plant's OWN passive dampers at the Sharp values (fork 550 N.s/m, rear
 1100 N.s/m), no damper or controller FMU. Why: the "conventional passive suspension" of the
-seed is a continuous viscous damper, and inside the plant it is integrated with the RK4
+paper is a continuous viscous damper, and inside the plant it is integrated with the RK4
 sub-steps, exactly; a ViscousDamper FMU would give the force of the communication point,
 held over the 1 ms step (a half-step delay in a damping loop). The tests check that the
 FMU route (ViscousDamper + PassiveController) gives the same numbers to < 1 %, so both are
@@ -31,15 +31,15 @@ import numpy as np
 
 from .. import runs, ssp
 
-SPEED = 40.0 / 3.6  # seed 000: "the motor speed is considered 40 kilometers per hour"
+SPEED = 40.0 / 3.6  # [Riazian & Zarkandy]: "the motor speed is considered 40 kilometers per hour"
 STOP_TIME = 5.0  # both bumps (0.5-0.75 s and 3-3.25 s at the front) and their decay
 STEP = 1e-3
-DELAYS = (0.0, 0.010, 0.020, 0.030)  # seed 000: ideal, 10, 20, 30 ms
+DELAYS = (0.0, 0.010, 0.020, 0.030)  # [Riazian & Zarkandy]: ideal, 10, 20, 30 ms
 # Sharp (1994) passive dampers (the plant's descriptions name them): fork, rear.
 C_PASSIVE = {"front": 550.0, "rear": 1100.0}
 CORNERS = ("front", "rear")
 SENSORS = ("deflection", "v_rel", "v_body", "a_body", "v_wheel", "a_wheel", "f_spring", "f_tyre_dyn")
-# The plant's online metrics and the signals the seed plots, recorded in every run.
+# The plant's online metrics and the signals the paper plots, recorded in every run.
 RECORD = (
     "bike.cg.aw",
     "bike.front.aw",
@@ -61,18 +61,18 @@ RECORD = (
     "bike.front.f_susp",
     "bike.rear.f_susp",
 )
-# Seed 000 Table 3 (its own half-vehicle model, not the Ducati) and Table 4 (Ducati,
+# [Riazian & Zarkandy] Table 3 (its own half-vehicle model, not the Ducati) and Table 4 (Ducati,
 # balance with chatter removal at 10 ms).
-SEED_TABLE3 = {
+PAPER_TABLE3 = {
     "passive": {"aw": 0.0757, "awf": 0.0986, "awr": 0.1460},
     "balance_delay30": {"aw": 0.0648, "awf": 0.0721, "awr": 0.1132},
     "balance_delay20_chatter": {"aw": 0.0511, "awf": 0.0644, "awr": 0.0982},
 }
-SEED_TABLE4 = {
+PAPER_TABLE4 = {
     "passive": {"awf": 0.6706, "awr": 1.002},
     "balance_delay10_chatter": {"awf": 0.2144, "awr": 0.3015},
 }
-SEED_PEAK_FRONT = {"passive": "> 4", "balance": "about 2.5"}  # m/s2, seed 000 Fig. 3 text
+PAPER_PEAK_FRONT = {"passive": "> 4", "balance": "about 2.5"}  # m/s2, [Riazian & Zarkandy] Fig. 3 text
 
 
 def _md_start(fmu_dir, fmu, name):
@@ -111,7 +111,7 @@ def passive(fmu_dir, name="Motorcycle_passive"):
         connections=conns,
         stop_time=STOP_TIME,
         step_size=STEP,
-        description="Seed 000 motorcycle on the double bump at 40 km/h, passive viscous "
+        description="[Riazian & Zarkandy] motorcycle on the double bump at 40 km/h, passive viscous "
         "suspension (the plant's own dampers at Sharp's 550/1100 N.s/m)",
     )
 
@@ -144,14 +144,14 @@ def controlled(
     )
 
 
-# The friction damper as seed 000 models it (§3: "the simplified model of Coulomb friction";
+# The friction damper as [Riazian & Zarkandy] models it (§3: "the simplified model of Coulomb friction";
 # the delay is the only actuator dynamics, "delay ... ideal and zero" in its first example):
-#  - tau = 0: no coil lag beside the transport delay (the FMU's default 11 ms is seed 001's);
+#  - tau = 0: no coil lag beside the transport delay (the FMU's default 11 ms is [Guglielmino 2008]'s);
 #  - v_stick = 0.01 m/s: a near-Coulomb stick band (default 0.05). With 0.05 the stick band
 #    acts as a 24 kN.s/m viscous damper near v_rel = 0 and the balance logic hardly chatters
 #    (chatter removal then changes almost nothing); at 0.01 the on/off law and the nearly
 #    discontinuous friction force flip v_rel near the switching points, which is the
-#    chattering seed 000 describes. The loop gain mu*N/(v_stick*m_wheel)*h exceeds 1 there,
+#    chattering [Riazian & Zarkandy] describes. The loop gain mu*N/(v_stick*m_wheel)*h exceeds 1 there,
 #    so the chatter's fine structure is set by the 1 ms sampled loop, as for any sampled
 #    Coulomb device (the FMU README's stability note), and it stays bounded by mu*N.
 FRICTION = {"tau": 0.0, "v_stick": 0.01}
@@ -161,7 +161,7 @@ def balance(fmu_dir, delay, chatter):
     """Friction dampers under balance logic. The controllers bind only `chatter_removal`
     (a parameter every controller FMU has) and only when it is on, so a controller FMU can be
     swapped without touching the SSD: Balance's law parameters keep their defaults
-    (b = 2.5 with mu = 0.4: full cancellation, b*mu = 1, seed 001 §7.4; z1 = z2 = 0: seed
+    (b = 2.5 with mu = 0.4: full cancellation, b*mu = 1, [Guglielmino 2008] §7.4; z1 = z2 = 0: paper
     000's pure position law, eq. 10)."""
     ms = int(round(delay * 1000))
     name = f"Motorcycle_balance_delay{ms}" + ("_chatter" if chatter else "")
@@ -170,7 +170,7 @@ def balance(fmu_dir, delay, chatter):
         name,
         controller_params={"chatter_removal": True} if chatter else {},
         damper_params=dict(FRICTION, delay=float(delay)),
-        description=f"Seed 000 motorcycle on the double bump at 40 km/h, friction dampers "
+        description=f"[Riazian & Zarkandy] motorcycle on the double bump at 40 km/h, friction dampers "
         f"(electromagnetic drive, {ms} ms delay) under balance logic"
         + (", with chatter removal" if chatter else ""),
     )
@@ -245,7 +245,7 @@ def metrics(result):
 
 
 # ---------------------------------------------------------------------------------------
-# The seed comparison.
+# The comparison with the paper.
 
 
 def run_all(run, names=None, fmu_dir=runs.DIST, log=sys.stderr):
@@ -324,18 +324,18 @@ def reference(run, out):
 
     P = "Motorcycle_passive"
     _plot(results, [(P, "passive viscous", "C0-"), ("Motorcycle_balance_delay0", "balance, 0 ms", "C3-")],
-          out / "fig3_passive_vs_balance_delay0.png", "Seed 000 Fig. 3: passive vs friction damper + balance, no delay")
+          out / "fig3_passive_vs_balance_delay0.png", "[Riazian & Zarkandy] Fig. 3: passive vs friction damper + balance, no delay")
     _plot(results, [("Motorcycle_balance_delay0", "balance, 0 ms", "C3-"), ("Motorcycle_balance_delay30", "balance, 30 ms", "C2-")],
-          out / "fig4_balance_delay30.png", "Seed 000 Fig. 4: balance with 30 ms delay (vs 0 ms)")
+          out / "fig4_balance_delay30.png", "[Riazian & Zarkandy] Fig. 4: balance with 30 ms delay (vs 0 ms)")
     _plot(results, [(P, "passive viscous", "C0-"), ("Motorcycle_balance_delay20_chatter", "balance, 20 ms, chatter removal", "C1-")],
-          out / "fig5_balance_delay20_chatter.png", "Seed 000 Fig. 5: chatter removal at 20 ms delay vs passive")
+          out / "fig5_balance_delay20_chatter.png", "[Riazian & Zarkandy] Fig. 5: chatter removal at 20 ms delay vs passive")
     _plot(results, [(P, "passive viscous", "C0-"), ("Motorcycle_balance_delay10_chatter", "balance, 10 ms, chatter removal", "C1-")],
-          out / "fig6_balance_delay10_chatter.png", "Seed 000 Fig. 6 (Table 4 case): chatter removal at 10 ms vs passive")
+          out / "fig6_balance_delay10_chatter.png", "[Riazian & Zarkandy] Fig. 6 (Table 4 case): chatter removal at 10 ms vs passive")
 
     lines = []
     w = lines.append
-    w("Motorcycle (seed 000): Sharp-1994 motorcycle, double bump (eq. 12) at 40 km/h, 0-5 s,")
-    w("aw = ISO 2631 Wk RMS over the whole record. Seed numbers are for ITS vehicles (Table 3: a")
+    w("Motorcycle ([Riazian & Zarkandy]): Sharp-1994 motorcycle, double bump (eq. 12) at 40 km/h, 0-5 s,")
+    w("aw = ISO 2631 Wk RMS over the whole record. Paper numbers are for ITS vehicles (Table 3: a")
     w("half-vehicle model, Table 4: a Ducati, parameters lost), so magnitudes are not comparable;")
     w("the claims are directions and orderings.")
     w("")
@@ -346,20 +346,20 @@ def reference(run, out):
           f"{x['f_tyre_rms_front']:8.1f} {x['f_tyre_rms_rear']:8.1f} {sw}")
     w("(peak = max |body acceleration| [m/s2], Ftyre = RMS dynamic tyre force [N], switch = on/off switches front + rear)")
     w("")
-    w("Seed Table 3 vs ours                  seed aw  awf     awr    | ours aw  awf     awr    | ours/passive")
+    w("Paper Table 3 vs ours                  paper aw  awf     awr    | ours aw  awf     awr    | ours/passive")
     for key, name in (("passive", P), ("balance_delay30", "Motorcycle_balance_delay30"), ("balance_delay20_chatter", "Motorcycle_balance_delay20_chatter")):
-        s, o = SEED_TABLE3[key], m[name]
+        s, o = PAPER_TABLE3[key], m[name]
         w(f"  {key:34s} {s['aw']:7.4f} {s['awf']:7.4f} {s['awr']:7.4f} | {o['aw']:7.4f} {o['awf']:7.4f} {o['awr']:7.4f} | "
           f"{o['aw'] / m[P]['aw']:.3f} {o['awf'] / m[P]['awf']:.3f} {o['awr'] / m[P]['awr']:.3f} "
-          f"(seed {s['aw'] / SEED_TABLE3['passive']['aw']:.3f} {s['awf'] / SEED_TABLE3['passive']['awf']:.3f} {s['awr'] / SEED_TABLE3['passive']['awr']:.3f})")
+          f"(paper {s['aw'] / PAPER_TABLE3['passive']['aw']:.3f} {s['awf'] / PAPER_TABLE3['passive']['awf']:.3f} {s['awr'] / PAPER_TABLE3['passive']['awr']:.3f})")
     w("")
-    w("Seed Table 4 (Ducati, chatter removal, 10 ms) vs ours   seed awf  awr    | ours awf  awr")
+    w("Paper Table 4 (Ducati, chatter removal, 10 ms) vs ours   paper awf  awr    | ours awf  awr")
     c10 = m["Motorcycle_balance_delay10_chatter"]
-    w(f"  passive                                                {SEED_TABLE4['passive']['awf']:7.4f} {SEED_TABLE4['passive']['awr']:7.4f} | {m[P]['awf']:7.4f} {m[P]['awr']:7.4f}")
-    w(f"  semi-active                                            {SEED_TABLE4['balance_delay10_chatter']['awf']:7.4f} {SEED_TABLE4['balance_delay10_chatter']['awr']:7.4f} | {c10['awf']:7.4f} {c10['awr']:7.4f}")
+    w(f"  passive                                                {PAPER_TABLE4['passive']['awf']:7.4f} {PAPER_TABLE4['passive']['awr']:7.4f} | {m[P]['awf']:7.4f} {m[P]['awr']:7.4f}")
+    w(f"  semi-active                                            {PAPER_TABLE4['balance_delay10_chatter']['awf']:7.4f} {PAPER_TABLE4['balance_delay10_chatter']['awr']:7.4f} | {c10['awf']:7.4f} {c10['awr']:7.4f}")
     w(f"  ratio semi/passive                                     {0.2144 / 0.6706:7.3f} {0.3015 / 1.002:7.3f} | {c10['awf'] / m[P]['awf']:7.3f} {c10['awr'] / m[P]['awr']:7.3f}")
     w("")
-    w(f"Peak front body acceleration (seed Fig. 3 text: passive > 4, semi-active about 2.5 m/s2): "
+    w(f"Peak front body acceleration (paper Fig. 3 text: passive > 4, semi-active about 2.5 m/s2): "
       f"passive {m[P]['peak_front']:.2f}, balance 0 ms {m['Motorcycle_balance_delay0']['peak_front']:.2f}, "
       f"balance 10 ms + chatter removal {c10['peak_front']:.2f} m/s2")
     w("")

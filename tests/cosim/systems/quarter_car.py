@@ -1,15 +1,15 @@
-"""QuarterCar reference system: passive vs skyhook ("ceiling") control, seed 004.
+"""QuarterCar reference system: passive vs skyhook ("ceiling") control, [Ceiling algorithm].
 
-Seed `004_7353a57b68e50ab6.txt`: a 2-DOF quarter car (eq. 4, Table 2) with a continuously
+[Ceiling algorithm]: a 2-DOF quarter car (eq. 4, Table 2) with a continuously
 variable damper c in [c_min, c_max] = [1910, 11400] N.s/m switched by the skyhook
 ("ceiling") law eq. (7): c_max if v_body * v_rel > 0, else c_min. That is our
 `SkyhookOnOff` controller (its eq. (6) form, c = c_sky v_body / v_rel clipped, is
 `SkyhookContinuous`, run here as a second semi-active variant) driving an
-`IdealVariableDamper` without lag or delay (the seed's Simulink damper follows at once).
+`IdealVariableDamper` without lag or delay (the paper's Simulink damper follows at once).
 Inputs (Road FMU): step, sine, random (band-limited white noise) and ISO 8608 class B by
-the seed's own forming filter (eq. 3, `iso8608_filter`).
+the paper's own forming filter (eq. 3, `iso8608_filter`).
 
-Parameter choices where the seed is silent or garbled are in `quarter_car.md` and below.
+Parameter choices where the paper is silent or garbled are in `quarter_car.md` and below.
 """
 
 from __future__ import annotations
@@ -20,52 +20,52 @@ import numpy as np
 
 from .. import runs, ssp
 
-# Seed 004 Table 2, except the spring (see K_S).
+# [Ceiling algorithm] Table 2, except the spring (see K_S).
 M_BODY = 1280.1  # kg
 M_WHEEL = 89.9  # kg
 K_TYRE = 268000.0  # N/m
 C_MIN = 1910.0  # N.s/m
 C_MAX = 11400.0  # N.s/m
 # Table 2 prints k = 6120 N/m. With M = 1280.1 kg that is a 0.344 Hz body mode and a static
-# deflection M g / k = 2.05 m (no car), and it makes the seed's own damper range 2.0 to 0.34
+# deflection M g / k = 2.05 m (no car), and it makes the paper's own damper range 2.0 to 0.34
 # times critical (c_max overdamped: the "suspension" would be the damper). k = 61200 N/m
 # (a lost digit) gives 0.99 Hz (1.10 Hz uncoupled), a 0.205 m static deflection and damping ratios 0.108 (c_min)
 # .. 0.644 (c_max): the usual car values and the usual semi-active range. We use 61200; the
 # reference table also prints the as-printed 6120 for comparison.
 K_S = 61200.0  # N/m
 K_S_PRINTED = 6120.0
-# The seed gives no passive damping value (Table 2 lists only the semi-active range). The
+# The paper gives no passive damping value (Table 2 lists only the semi-active range). The
 # passive reference is the same damper held at a fixed setting; the claims are checked
 # against the hard setting c_max (the passive damper the semi-active one replaces has to
 # control the body and the wheel on its own), and the table also prints the soft c_min and
 # the mid value.
 C_PASSIVE = {"hard": C_MAX, "mid": 0.5 * (C_MIN + C_MAX), "soft": C_MIN}
 PASSIVE_MAIN = "hard"
-C_SKY = 8000.0  # N.s/m, SkyhookContinuous only (the seed's calibration value is not given)
+C_SKY = 8000.0  # N.s/m, SkyhookContinuous only (the paper's calibration value is not given)
 
 STOP = 10.0
 STEP = 1e-3
-# Road FMU parameters per input. The seed gives none of the amplitudes, frequencies or the
+# Road FMU parameters per input. The paper gives none of the amplitudes, frequencies or the
 # speed; all our comparisons are ratios, and on-off skyhook with a linear plant is positively
 # homogeneous (scaling the input scales every response), so amplitudes matter only for
 # tyre lift-off (none occurs here).
 INPUTS = {
     # Ideal 10 mm step (Road default height) at t = 0.5 s.
     "step": {"profile": "step", "step.height": 0.01, "step.rise_time": 0.0, "t_start": 0.5},
-    # Road default sine: 5 mm at 2 Hz (the seed 001 Figs. 7.40-7.42 sine). The seed 004 gives
+    # Road default sine: 5 mm at 2 Hz (the [Guglielmino 2008] Figs. 7.40-7.42 sine). The [Ceiling algorithm] gives
     # no frequency; the reference also sweeps 0.5..8 Hz (quarter_car.md: at 1 Hz, next to the
     # 0.99 Hz body mode, on-off skyhook's peak is 5 % above the hard passive one).
     "sine": {"profile": "sine", "sine.amplitude": 0.005, "sine.frequency": 2.0},
     # "Random fluctuation": band-limited white noise, Road defaults (5 mm RMS, 0..25 Hz).
     "random": {"profile": "noise", "noise.rms": 0.005, "noise.bandwidth": 25.0, "seed": 4},
-    # ISO 8608 class B by the seed's forming filter eq. (3) at 20 m/s (72 km/h).
+    # ISO 8608 class B by the paper's forming filter eq. (3) at 20 m/s (72 km/h).
     "classB": {"profile": "iso8608_filter", "iso8608.class": "B", "speed": 20.0, "seed": 4},
 }
 INPUT_LABELS = {"step": "Step input", "sine": "Sinusoidal input", "random": "Random fluctuation", "classB": "Class B pavement"}
 
-# Seed 004 Table 3 (the extracted table shifts its row labels by one; realigned: four RMS
+# [Ceiling algorithm] Table 3 (the extracted table shifts its row labels by one; realigned: four RMS
 # rows, then four maximum rows, in the order step, sine, random, class B).
-SEED_TABLE3 = {
+PAPER_TABLE3 = {
     "step": {"rms": (0.5487, 0.3221), "max": (7.6297, 2.3611)},
     "sine": {"rms": (1.2556, 0.1710), "max": (1.8291, 0.2882)},
     "random": {"rms": (1.0217, 0.3184), "max": (2.1721, 2.1660)},
@@ -131,7 +131,7 @@ def build(input_name, control, k_s=K_S, c_passive=None, sine_frequency=None):
         connections=conns,
         stop_time=STOP,
         step_size=STEP,
-        description=f"Seed 004 quarter car, {control}, {INPUT_LABELS[input_name]}",
+        description=f"[Ceiling algorithm] quarter car, {control}, {INPUT_LABELS[input_name]}",
     )
 
 
@@ -159,7 +159,7 @@ def record(system):
 
 
 def metrics(result):
-    """RMS and peak body acceleration over the whole record (seed 004's measures), plus
+    """RMS and peak body acceleration over the whole record ([Ceiling algorithm]'s measures), plus
     the plant's online metrics read at the final time."""
     a = np.asarray(result["plant.front.a_body"], dtype=float)
     out = {"rms_a_body": runs.rms(a), "max_a_body": float(np.max(np.abs(a)))}
@@ -199,17 +199,17 @@ def reference(run, out):
             results[(f"sine{f}", control)] = _run(run, s, f"{s.name} {f} Hz")
 
     lines = [
-        "QuarterCar (seed 004 Table 3): sprung-mass acceleration [m/s2], passive c = c_max = 11400 N.s/m vs",
+        "QuarterCar ([Ceiling algorithm] Table 3): sprung-mass acceleration [m/s2], passive c = c_max = 11400 N.s/m vs",
         "skyhook on-off (eq. 7, IdealVariableDamper 1910..11400, no lag); k_s = 61200 N/m (see quarter_car.md)",
-        f"{'measure':8} {'input':20} {'seed pas':>9} {'seed SA':>9} {'ours pas':>9} {'ours SA':>9} {'ours cont':>9}  SA lower (seed/ours)",
+        f"{'measure':8} {'input':20} {'paper pas':>9} {'paper SA':>9} {'ours pas':>9} {'ours SA':>9} {'ours cont':>9}  SA lower (paper/ours)",
     ]
     for measure, key in (("RMS", "rms_a_body"), ("Maximum", "max_a_body")):
         for inp in INPUTS:
-            sp, ss = SEED_TABLE3[inp]["rms" if key == "rms_a_body" else "max"]
+            sp, ss = PAPER_TABLE3[inp]["rms" if key == "rms_a_body" else "max"]
             p = metrics(results[(inp, "passive")])[key]
             s = metrics(results[(inp, "skyhook")])[key]
             c = metrics(results[(inp, "skyhookcont")])[key]
-            note = "  (not claimed: the seed's peaks are 0.3 % apart)" if (inp, key) == ("random", "max_a_body") else ""
+            note = "  (not claimed: the paper's peaks are 0.3 % apart)" if (inp, key) == ("random", "max_a_body") else ""
             lines.append(
                 f"{measure:8} {INPUT_LABELS[inp]:20} {sp:9.4f} {ss:9.4f} {p:9.4f} {s:9.4f} {c:9.4f}  "
                 f"{'yes' if ss < sp else 'no'}/{'yes' if s < p else 'no'}{note}"

@@ -1,6 +1,6 @@
-"""Seat reference system: MR seat suspension with (fuzzy) variable-structure control, seed 001 §7.5.
+"""Seat reference system: MR seat suspension with (fuzzy) variable-structure control, [Guglielmino 2008] §7.5.
 
-Seed `001_2b9906b0c83ccdc0.txt` §7.5 (Guglielmino, Stammers et al. 2005): a 3-DOF seat
+[Guglielmino 2008] §7.5 (Guglielmino, Stammers et al. 2005): a 3-DOF seat
 and seated-body model (eq. 7.2, Table 7.1) on a random floor ("seat base") motion of
 0.02 m RMS; the seat suspension is a linear spring K1 plus either a passive viscous damper
 (B1 = 180 N.s/m), an MR damper at 0 A ("passive MRD"), or an MR damper driven by the crisp
@@ -28,15 +28,15 @@ STEP = 1e-3
 # several periods).
 T_SETTLE = 2.0
 
-# Seed 001 Table 7.1: passive linear damper.
+# [Guglielmino 2008] Table 7.1: passive linear damper.
 B1 = 180.0  # N.s/m
 K1 = 4500.0  # N/m
 
-# Floor ("seat base") motion: the seed's measured base PSD is not printed; only its RMS
+# Floor ("seat base") motion: the study's measured base PSD is not printed; only its RMS
 # (0.02 m) and that the band of interest reaches ~6 Hz. We take the Road FMU's band-limited
 # white noise of 0.02 m RMS over 0..BANDWIDTH Hz.
-NOISE_RMS = 0.02  # m, seed: sigma_x0 = 0.02 m
-BANDWIDTH = 6.0  # Hz: the seed's "frequency range of interest for comfort is up to around 6 Hz"
+NOISE_RMS = 0.02  # m, study: sigma_x0 = 0.02 m
+BANDWIDTH = 6.0  # Hz: the study's "frequency range of interest for comfort is up to around 6 Hz"
 ROAD = {"profile": "noise", "speed": 0.0, "noise.rms": NOISE_RMS, "noise.bandwidth": BANDWIDTH, "noise.fade_in": 1.0, "seed": 7}
 
 # Seat MR damper. Table 7.1 gives the Bouc-Wen shape A = 2000, beta = gamma = 2000 m^-2,
@@ -59,7 +59,7 @@ MR = {
     "c_0": 50.0,  # N.s/m at 0 A (a quarter of the viscous B1)
     "c_i": 200.0,  # N.s/(m.A)
     "i_max": 2.0,
-    "tau": 0.005,  # s, a small seat MR damper (seed: "extremely swift")
+    "tau": 0.005,  # s, a small seat MR damper (study: "extremely swift")
     "delay": 0.0,
 }
 # Gain of eqs. (7.4)/(7.5): "proportional to the suspension spring stiffness"; eta = K1 is
@@ -89,8 +89,8 @@ LABELS = {
     "crispVSC": "VSC (crisp) with MRD",
     "fuzzyVSC": "Fuzzy control with MRD",
 }
-# Seed 001 Table 7.3: sigma(x2''), sigma(x3''), mean [m/s2].
-SEED_TABLE73 = {
+# [Guglielmino 2008] Table 7.3: sigma(x2''), sigma(x3''), mean [m/s2].
+PAPER_TABLE73 = {
     "viscous": (3.06, 3.23, 3.14),
     "passiveMR": (3.68, 3.94, 3.81),
     "crispVSC": (2.03, 2.52, 2.27),
@@ -132,7 +132,7 @@ def build(variant, stop=STOP, road=None, mr=None, eta=None):
         connections=conns,
         stop_time=stop,
         step_size=STEP,
-        description=f"Seed 001 7.5 seat, {LABELS[variant]}, random floor 0.02 m RMS",
+        description=f"[Guglielmino 2008] 7.5 seat, {LABELS[variant]}, random floor 0.02 m RMS",
     )
 
 
@@ -155,8 +155,8 @@ def record(system):
 
 def metrics(result):
     """RMS of the upper and lower body accelerations after T_SETTLE and their mean (the
-    seed's Table 7.3 measure), the plant's Wk-weighted aw at the final time, and the RMS
-    of the jerk of the upper mass (the seed's argument for fuzzy over crisp)."""
+    study's Table 7.3 measure), the plant's Wk-weighted aw at the final time, and the RMS
+    of the jerk of the upper mass (the study's argument for fuzzy over crisp)."""
     t = np.asarray(result["time"])
     sel = t >= T_SETTLE - 1e-9
     out = {}
@@ -193,28 +193,28 @@ def reference(run, out):
         runs.write_csv(r, out / f"{s.name}.csv")
     ms = {v: metrics(results[v]) for v in VARIANTS}
     lines = [
-        f"Seat (seed 001 Table 7.3): RMS body accelerations [m/s2] after {T_SETTLE} s of {STOP} s; floor noise "
+        f"Seat ([Guglielmino 2008] Table 7.3): RMS body accelerations [m/s2] after {T_SETTLE} s of {STOP} s; floor noise "
         f"{NOISE_RMS} m RMS, 0..{BANDWIDTH} Hz (measured {ms['viscous']['rms_floor']:.4f} m)",
-        f"{'variant':32} {'seed up':>8} {'seed lo':>8} {'seed mean':>9} {'ours up':>8} {'ours lo':>8} {'ours mean':>9} {'aw up':>7} {'aw lo':>7} {'jerk up':>8} {'stroke':>7}",
+        f"{'variant':32} {'study up':>8} {'study lo':>8} {'study mean':>9} {'ours up':>8} {'ours lo':>8} {'ours mean':>9} {'aw up':>7} {'aw lo':>7} {'jerk up':>8} {'stroke':>7}",
     ]
     for v in VARIANTS:
-        su, sl, sm = SEED_TABLE73[v]
+        su, sl, sm = PAPER_TABLE73[v]
         m = ms[v]
         lines.append(
             f"{LABELS[v]:32} {su:8.2f} {sl:8.2f} {sm:9.2f} {m['rms_upper']:8.3f} {m['rms_lower']:8.3f} {m['rms_mean']:9.3f}"
             f" {m['aw_upper']:7.3f} {m['aw_lower']:7.3f} {m['rms_jerk_upper']:8.1f} {m['rms_stroke']:7.4f}"
         )
     base = ms["viscous"]["rms_mean"]
-    seed_base = SEED_TABLE73["viscous"][2]
+    paper_base = PAPER_TABLE73["viscous"][2]
     lines.append("")
-    lines.append(f"{'claim':58} {'seed':>6} {'ours':>6}")
+    lines.append(f"{'claim':58} {'study':>6} {'ours':>6}")
     claims = [
         ("crisp VSC mean RMS below viscous (change vs viscous)", "crispVSC"),
         ("fuzzy VSC mean RMS below viscous (change vs viscous)", "fuzzyVSC"),
         ("passive MR mean RMS above viscous (change vs viscous)", "passiveMR"),
     ]
     for text, v in claims:
-        lines.append(f"{text:58} {100 * (SEED_TABLE73[v][2] / seed_base - 1):+5.0f}% {100 * (ms[v]['rms_mean'] / base - 1):+5.0f}%")
+        lines.append(f"{text:58} {100 * (PAPER_TABLE73[v][2] / paper_base - 1):+5.0f}% {100 * (ms[v]['rms_mean'] / base - 1):+5.0f}%")
     ok = lambda b: "yes" if b else "no"
     lines.append(
         f"{'ordering crisp < fuzzy < viscous < passive MR holds':58} {'yes':>6} "

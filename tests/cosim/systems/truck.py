@@ -1,4 +1,4 @@
-"""Truck reference system (seed 001 §7.6, Tsampardoukas, Stammers & Guglielmino): the
+"""Truck reference system ([Guglielmino 2008] §7.6, the study of Tsampardoukas, Stammers & Guglielmino): the
 tractor-semitrailer half truck of Table 7.4, MR dampers on the drive and trailer axles under
 hybrid balance control (eqs. 7.11-7.12), for road damage reduction.
 
@@ -10,7 +10,7 @@ Components (plain identifiers, wired by the port contract only):
   same road, later.
 - ``truck``: HalfTruck.fmu. The steer axle keeps the plant's own passive damper (10 kN.s/m,
   Table 7.4); the drive and trailer axles get their force from a damper FMU.
-- ``damper_drive``, ``damper_trailer``: ViscousDamper.fmu (the seed's benchmark: bilinear,
+- ``damper_drive``, ``damper_trailer``: ViscousDamper.fmu (the study's benchmark: bilinear,
   damping ratios 0.15 bound / 0.35 rebound, values from the plant's calculated parameters
   ``<axle>.c_bound_benchmark`` / ``c_rebound_benchmark``) or MRDamper.fmu (``fail_safe``:
   0 A, "passive MR"; or driven by the controller).
@@ -69,7 +69,7 @@ ROAD_SEED = 1  # the same road realization for every variant: comparisons are pa
 FADE_IN = 5.0  # m, the Road's random.fade_in default
 SETTLE = 1.0  # s after the trailer axle has passed the fade-in, before the metrics start
 MEASURE = 12.0  # s of metrics per random-road run
-SPEEDS = (5.0, 10.0, 15.0, 20.0, 25.0)  # m/s, seed Figs. 7.43-7.46, 7.55
+SPEEDS = (5.0, 10.0, 15.0, 20.0, 25.0)  # m/s, study Figs. 7.43-7.46, 7.55
 TAUS = (0.005, 0.010, 0.015, 0.020)  # s, §7.6.8.3 / Fig. 7.55
 TAU_DEFAULT = 0.011  # s, §7.6.8.3: 64 % in 11 ms
 CANCELLATIONS = (0.25, 0.5, 0.75, 1.0)  # Fig. 7.45
@@ -85,13 +85,13 @@ SINE_STOP = 6.0
 # MR damper for the truck. The MRDamper FMU's assumed current law (a = 6000 + 20000*I N/m,
 # a1 = 2000 + 8000*I N.s/m) gives 0.6 kN at 0 A and 4.9 kN at 2 A on the 22 mm / 1 Hz stroke
 # of Fig. 7.39: less than the passive drive damper (3.8/8.8 kN bound/rebound there). Truck
-# sizing: the current-dependent parts times MR_SCALE, the 0 A parts as they are (the seed:
+# sizing: the current-dependent parts times MR_SCALE, the 0 A parts as they are (the study:
 # "very low damping" at 0 A).
 MR_SCALE = 6.0
 MR_PARAMS = {"alpha_0": 6000.0, "alpha_i": 20000.0 * MR_SCALE, "c_0": 2000.0, "c_i": 8000.0 * MR_SCALE}
 
 # Measurement noise (§7.6.8): white noise on the measured relative velocity and axle
-# acceleration. The seed's level is only shown in a lost figure (7.49); chosen ~13 % / ~15 %
+# acceleration. The study's level is only shown in a lost figure (7.49); chosen ~13 % / ~15 %
 # of the drive axle's RMS v_rel (0.077 m/s) and a_wheel (6.3 m/s2) on the smooth road at
 # 15 m/s.
 NOISE = {"noise_std.v_rel": 0.01, "noise_std.a_wheel": 1.0}
@@ -254,7 +254,7 @@ def build(fmu_dir, case: Case) -> ssp.System:
         connections=conns,
         stop_time=float(stop),
         step_size=STEP,
-        description=f"Seed 001 section 7.6 half truck, {case.road} road at {case.speed:g} m/s, drive and trailer axles: {damper_text}",
+        description=f"[Guglielmino 2008] section 7.6 half truck, {case.road} road at {case.speed:g} m/s, drive and trailer axles: {damper_text}",
     )
 
 
@@ -432,10 +432,10 @@ def metrics(result):
 
 
 # ---------------------------------------------------------------------------------------
-# The seed comparison.
+# The comparison with the study.
 
-# What the seed says (its figures are lost in the extracted text: no numbers survive).
-SEED_SAYS = {
+# What the study says (its figures are lost in the extracted text: no numbers survive).
+PAPER_SAYS = {
     5: "semi-active lowers RMS and max dynamic tyre forces (drive, trailer) and road damage, "
     "smooth and gravel, 5-25 m/s (Figs. 7.44, 7.46; 'ineffective above 25 m/s' on gravel)",
     6: "passive MR (0 A) degrades: excessive axle loads, 'very low damping' (Figs. 7.44, 7.46)",
@@ -533,10 +533,10 @@ def reference(run, out, fmu_dir=runs.DIST):
     w = lines.append
 
     # --- Roads: passive viscous / passive MR / semi-active, 5-25 m/s (Figs. 7.43, 7.44, 7.46)
-    w("Truck (seed 001 section 7.6): Table 7.4 half truck (trailer k_s 1.558 MN/m, see truck.md),")
+    w("Truck ([Guglielmino 2008] section 7.6): Table 7.4 half truck (trailer k_s 1.558 MN/m, see truck.md),")
     w("drive + trailer axles: viscous benchmark (zeta 0.15/0.35) | MR at 0 A | MR + hybrid balance")
     w(f"(100 %, b_2 = b_3 = 0.2, tau 11 ms). Wong roads, {MEASURE:g} s of metrics after the trailer axle has")
-    w("passed the fade-in; same road realization for every variant. The seed's figures are lost, so")
+    w("passed the fade-in; same road realization for every variant. The study's figures are lost, so")
     w("its side of the comparison is what its text says; ours are the numbers.")
     w("Units: RMS/max |dynamic tyre force| [kN], damage = mean ((static+dyn)/static)^4 (eq. 7.10),")
     w("heave [m/s2], pitch [rad/s2] = RMS accelerations.")
@@ -554,7 +554,7 @@ def reference(run, out, fmu_dir=runs.DIST):
 
     # --- partial cancellation (Fig. 7.45)
     w("")
-    w("Partial cancellation (Fig. 7.45; seed: 100 % best for road damage at moderate speed, 75 % at")
+    w("Partial cancellation (Fig. 7.45; study: 100 % best for road damage at moderate speed, 75 % at")
     w("low/high speed): RMS / max |dynamic tyre force| [kN], drive | trailer")
     for road in RANDOM_ROADS:
         w(f"  {road}: {'v':>4s} " + " ".join(f"{'b_r ' + format(b, 'g'):>19s}" for b in CANCELLATIONS) + f" {'passive':>19s}")
@@ -604,7 +604,7 @@ def reference(run, out, fmu_dir=runs.DIST):
     # --- sine (Figs. 7.40-7.42)
     ps, hs = get(Case("passive", "sine", SINE_SPEED)), get(Case("hb", "sine", SINE_SPEED))
     w("")
-    w(f"5 mm 2 Hz sine at {SINE_SPEED:g} m/s, whole record (Figs. 7.40-7.42; seed: tyre forces and trailer acceleration "
+    w(f"5 mm 2 Hz sine at {SINE_SPEED:g} m/s, whole record (Figs. 7.40-7.42; study: tyre forces and trailer acceleration "
       "down, tractor acceleration up):")
     for key in ("drive.rms", "trailer.rms", "tractor.heave", "tractor.pitch", "trailer.heave", "trailer.pitch"):
         w(f"  {key:14s} passive {ps[key]:10.4g}   hb100 {hs[key]:10.4g}   ratio {hs[key] / ps[key]:.3f}")
@@ -644,9 +644,9 @@ def reference(run, out, fmu_dir=runs.DIST):
         claims.append((10, f"bump/pothole, {b_label}: peak and after-RMS lower", max(ratios) < 1.0,
                        f"ratios {min(ratios):.2f}..{max(ratios):.2f}"))
     w("")
-    w("Claims (issue 6, truck items 5-10): seed says | ours")
-    for item in sorted(SEED_SAYS):
-        w(f"  {item}. seed: {SEED_SAYS[item]}")
+    w("Claims (issue 6, truck items 5-10): study says | ours")
+    for item in sorted(PAPER_SAYS):
+        w(f"  {item}. study: {PAPER_SAYS[item]}")
         for n, text, ok, detail in claims:
             if n == item:
                 w(f"     [{_yes(ok):>3s}] {text:62s} {detail}")
@@ -655,12 +655,12 @@ def reference(run, out, fmu_dir=runs.DIST):
     results = get.results
     sig = [(f"truck.{a}.f_tyre_dyn", f"{a} dyn. tyre force [kN]") for a in CORNERS]
     _plot_time(results, [(Case("passive", "sine", SINE_SPEED), "passive viscous", "C0-"), (Case("hb", "sine", SINE_SPEED), "MR + hybrid balance", "C3--")],
-               out / "fig7_40_sine_tyre_forces.png", "Seed 001 Fig. 7.40: 5 mm 2 Hz sine, dynamic tyre forces", sig)
+               out / "fig7_40_sine_tyre_forces.png", "[Guglielmino 2008] Fig. 7.40: 5 mm 2 Hz sine, dynamic tyre forces", sig)
     for road in ("bump", "pothole"):
         _plot_time(results, [(impulse[0 if road == "bump" else 3], "passive viscous", "C0-"),
                              (Case("hb", road, IMPULSE_SPEED), "hb100, Table 7.6 (b_2 0.5)", "C3--"),
                              (Case("hb", road, IMPULSE_SPEED, b_2=B_ROAD[0], b_3=B_ROAD[1]), "hb100, b_2 = b_3 = 0.2", "C2-")],
-                   out / f"fig7_47_48_{road}_tyre_forces.png", f"Seed 001 Figs. 7.47-7.48: {road} at 10 m/s, dynamic tyre forces", sig)
+                   out / f"fig7_47_48_{road}_tyre_forces.png", f"[Guglielmino 2008] Figs. 7.47-7.48: {road} at 10 m/s, dynamic tyre forces", sig)
     for road in RANDOM_ROADS:
         start = Case("passive", road, 15.0).timing(fmu_dir)[0]
         _plot_time(results, [(Case("passive", road, 15.0), "passive viscous", "C0-"), (Case("mr0", road, 15.0), "passive MR 0 A", "C1-"),
@@ -668,12 +668,12 @@ def reference(run, out, fmu_dir=runs.DIST):
                    out / f"tyre_forces_{road}15.png", f"{road} road at 15 m/s, dynamic tyre forces (3 s)", sig, (start, start + 3.0))
     series = [(lambda r, v: Case("passive", r, v), "passive viscous", "C0o-"), (lambda r, v: Case("mr0", r, v), "passive MR 0 A", "C1s-"),
               (lambda r, v: Case("hb", r, v), "MR + hybrid balance", "C3^--")]
-    _plot_vs_speed(get, out / "fig7_46_tyre_forces_vs_speed.png", "Seed 001 Figs. 7.44/7.46: dynamic tyre forces [kN] and damage",
+    _plot_vs_speed(get, out / "fig7_46_tyre_forces_vs_speed.png", "[Guglielmino 2008] Figs. 7.44/7.46: dynamic tyre forces [kN] and damage",
                    series, [("drive.rms", "drive RMS"), ("drive.max", "drive max"), ("trailer.rms", "trailer RMS"), ("trailer.max", "trailer max"),
                             ("total.damage", "total damage")])
     tau_series = [(lambda r, v, t=t: Case("hb", r, v, tau=t), f"tau {t * 1e3:g} ms", s) for t, s in zip(TAUS, ("C3o-", "C1s-", "C2^-", "C4v-"))]
     tau_series.append((lambda r, v: Case("passive", r, v), "passive", "C0--"))
-    _plot_vs_speed(get, out / "fig7_55_tau.png", "Seed 001 Fig. 7.55: max dynamic tyre force [kN] vs MR time constant", tau_series,
+    _plot_vs_speed(get, out / "fig7_55_tau.png", "[Guglielmino 2008] Fig. 7.55: max dynamic tyre force [kN] vs MR time constant", tau_series,
                    [("drive.max", "drive max"), ("trailer.max", "trailer max"), ("drive.rms", "drive RMS"), ("trailer.rms", "trailer RMS")])
 
     with open(out / "truck_metrics.csv", "w") as f:
