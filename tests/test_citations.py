@@ -1,6 +1,7 @@
 """What a user reads: descriptions, documentation and READMEs cite the publications
 (by the keys of the README's References), never our internal file names ("seed 00N")."""
 
+import html
 import re
 import zipfile
 
@@ -51,7 +52,7 @@ def product_texts():
     for fmu in FMUS:
         with zipfile.ZipFile(fmu) as z:
             for name in ("modelDescription.xml", "documentation/index.html"):
-                yield fmu / name, z.read(name).decode()
+                yield fmu / name, html.unescape(z.read(name).decode())
 
 
 def test_no_internal_file_names_in_the_product(dist):
@@ -84,9 +85,9 @@ def test_every_cited_key_is_in_the_references(dist):
 @pytest.mark.parametrize("fmu", FMUS, ids=[f.stem for f in FMUS])
 def test_documentation_says_where_the_defaults_come_from(fmu):
     with zipfile.ZipFile(fmu) as z:
-        html = z.read("documentation/index.html").decode()
-    assert "<h2>Defaults and sources</h2>" in html
-    notes = html.split("<h2>Defaults and sources</h2>", 1)[1]
-    cited = set(KEY.findall(notes.split("<h2>References</h2>")[0].replace("&amp;", "&")))
-    listed = set(re.findall(r"<li>\[([^\]]+)\]", notes.replace("&amp;", "&")))
+        page = html.unescape(z.read("documentation/index.html").decode())
+    assert "<h2>Defaults and sources</h2>" in page
+    notes = page.split("<h2>Defaults and sources</h2>", 1)[1]
+    cited = set(KEY.findall(notes.split("<h2>References</h2>")[0]))
+    listed = set(re.findall(r"<li>\[([^\]]+)\]", notes))
     assert cited & references() == listed, "each cited key, and only those, is listed in full"

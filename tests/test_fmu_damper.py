@@ -45,6 +45,23 @@ def test_port_contract(name):
     assert {"force", "power", "energy"} <= outputs
 
 
+@pytest.mark.parametrize("name, per_ampere", [
+    ("MRDamper", {"alpha_i": "N/(m.A)", "c_i": "N.s/(m.A)"}),
+    ("MRDamperSpencer", {"alpha_i": "N/(m.A)", "c0_i": "N.s/(m.A)", "c1_i": "N.s/(m.A)"}),
+])
+def test_per_ampere_coefficients_carry_declared_units(name, per_ampere):
+    """The MR coefficients per ampere of coil current have units (N/(m.A), N.s/(m.A)), declared
+    in UnitDefinitions with their SI base-unit exponents."""
+    md = fmpy.read_model_description(fmu_path(name))
+    units = {u.name: u.baseUnit for u in md.unitDefinitions}
+    for var, unit in per_ampere.items():
+        assert next(v for v in md.modelVariables if v.name == var).unit == unit
+    a = units["N/(m.A)"]
+    assert (a.kg, a.m, a.s, a.A) == (1, 0, -2, -1)
+    b = units["N.s/(m.A)"]
+    assert (b.kg, b.m, b.s, b.A) == (1, 0, -1, -1)
+
+
 @pytest.mark.parametrize("name", DAMPERS)
 def test_simulates_a_stroke(name):
     res = simulate(name, outputs=["force", "power", "energy"])
