@@ -1,5 +1,5 @@
 """What a user reads: descriptions, documentation and READMEs cite the publications
-(by the keys of the README's References), never our internal file names ("seed 00N")."""
+(by the keys of the README's References), never the internal names of our copies of them."""
 
 import html
 import re
