@@ -97,6 +97,30 @@ MR_PARAMS = {"alpha_0": 6000.0, "alpha_i": 20000.0 * MR_SCALE, "c_0": 2000.0, "c
 NOISE = {"noise_std.v_rel": 0.01, "noise_std.a_wheel": 1.0}
 NOISE_SEEDS = {"drive": 11, "trailer": 12}  # independent noise per controller
 
+# Issue 15: the same hybrid balance and controller FMU with only the damper .fmu swapped.
+# DEVICES (Case.device):
+# - "mr": MRDamper with MR_PARAMS, the lag on the coil current (the reference variants);
+# - "ideal": IdealVariableDamper, force = -c*v_rel with the lag on c, at the truck MR
+#   damper's level: c_min / c_max = the MR damper's force at 0 A / 2 A on the 22 mm, 1 Hz
+#   stroke of Fig. 7.39 (0.64 / 26.4 kN, fmu-damper README) divided by that stroke's peak
+#   velocity 2*pi*1*0.022 = 0.138 m/s, the same device on both axles (like the MR damper);
+# - "ideal_wide": IdealVariableDamper with c in [0, IDEAL_WIDE x the corner's critical
+#   damping]: a device that delivers nearly any dissipative demand, close to the
+#   independent monolithic model of issue 15 (force lagged, only clipped to f*v_rel <= 0).
+# - "mr_x<N>": MRDamper with its current-dependent coefficients N times MR_PARAMS' (more
+#   force authority at 2 A, the same 0 A floor).
+DEVICES = ("mr", "ideal", "ideal_wide")
+FIG7_39_PEAK_VELOCITY = 2.0 * math.pi * 1.0 * 0.022  # m/s
+IDEAL_C_MIN = 640.0 / FIG7_39_PEAK_VELOCITY  # N.s/m, 4.6 kN.s/m
+IDEAL_C_MAX = 26400.0 / FIG7_39_PEAK_VELOCITY  # N.s/m, 191 kN.s/m
+IDEAL_WIDE = 10.0
+
+
+def mr_parameters(device):
+    """MRDamper parameters of an "mr" / "mr_x<N>" device."""
+    scale = 1.0 if device == "mr" else float(device.removeprefix("mr_x").replace("p", "."))
+    return dict(MR_PARAMS, alpha_i=MR_PARAMS["alpha_i"] * scale, c_i=MR_PARAMS["c_i"] * scale)
+
 
 def _start(fmu_dir, fmu, name):
     md = fmpy.read_model_description(str(pathlib.Path(fmu_dir) / fmu))
@@ -163,6 +187,7 @@ class Case:
     b_3: float | None = None
     noise: bool = False
     measure: float = MEASURE
+    device: str = "mr"  # DEVICES: the controlled damper of 'hb' (issue 15)
 
     @property
     def b(self):
@@ -173,6 +198,8 @@ class Case:
     def name(self):
         if self.damper == "hb":
             label = f"hb{round(self.b_r * 100)}"
+            if self.device != "mr":
+                label += f"_{self.device}"
             if self.b != (B_TABLE76 if self.road in ("bump", "pothole") else B_ROAD):
                 label += f"_b2x{round(self.b[0] * 100):02d}_b3x{round(self.b[1] * 100):02d}"
             if abs(self.tau - TAU_DEFAULT) > 1e-12:
@@ -180,7 +207,8 @@ class Case:
             if self.noise:
                 label += "_noise"
         elif self.damper == "mr0":
-            label = "mr0A"
+            # the device's fail-safe floor: 0 A for the MR damper, c held at c_min otherwise
+            label = "mr0A" if self.device == "mr" else f"{self.device}_cmin"
         else:
             label = "passive"
         speed = f"{self.speed:g}".replace(".", "p")
@@ -215,8 +243,18 @@ def build(fmu_dir, case: Case) -> ssp.System:
         if case.damper == "passive":
             c_bound, c_rebound = benchmark_damping(fmu_dir, corner)
             comps.append(ssp.Component(damp, "ViscousDamper.fmu", {"c_bound": c_bound, "c_rebound": c_rebound}))
-        elif case.damper in ("mr0", "hb"):
-            params = dict(MR_PARAMS, tau=float(case.tau))
+        elif case.damper in ("mr0", "hb") and case.device.startswith("ideal"):
+            if case.device == "ideal":
+                c_range = {"c_min": IDEAL_C_MIN, "c_max": IDEAL_C_MAX}
+            elif case.device == "ideal_wide":
+                c_range = {"c_min": 0.0, "c_max": IDEAL_WIDE * critical_damping(fmu_dir, corner)}
+            else:
+                raise ValueError(f"unknown device {case.device!r}")
+            if case.damper == "mr0":
+                c_range["c_max"] = c_range["c_min"]
+            comps.append(ssp.Component(damp, "IdealVariableDamper.fmu", dict(c_range, tau=float(case.tau))))
+        elif case.damper in ("mr0", "hb") and case.device.startswith("mr"):
+            params = dict(mr_parameters(case.device), tau=float(case.tau))
             if case.damper == "mr0":
                 params["fail_safe"] = True
             comps.append(ssp.Component(damp, "MRDamper.fmu", params))
@@ -244,8 +282,8 @@ def build(fmu_dir, case: Case) -> ssp.System:
             conns.append(ssp.Connection(f"{ctrl}.force_demand", f"{damp}.force_demand"))
     damper_text = {
         "passive": "passive viscous benchmark dampers (bilinear, damping ratio 0.15 bound / 0.35 rebound)",
-        "mr0": "passive MR dampers at 0 A (fail-safe)",
-        "hb": f"MR dampers (tau {case.tau * 1000:g} ms) under hybrid balance, {case.b_r * 100:g} % cancellation, "
+        "mr0": "passive MR dampers at 0 A (fail-safe)" if case.device == "mr" else "ideal variable dampers held at c_min",
+        "hb": f"{'ideal variable dampers' if case.device.startswith('ideal') else 'MR dampers'} (tau {case.tau * 1000:g} ms) under hybrid balance, {case.b_r * 100:g} % cancellation, "
         f"b_2 {case.b[0]:g}, b_3 {case.b[1]:g}" + (", measurement noise" if case.noise else ""),
     }[case.damper]
     return ssp.System(
@@ -275,6 +313,11 @@ def shipped_cases():
         cases.append(Case("hb", road, IMPULSE_SPEED, b_2=B_ROAD[0], b_3=B_ROAD[1]))
     cases.append(Case("passive", "sine", SINE_SPEED))
     cases.append(Case("hb", "sine", SINE_SPEED))
+    # Issue 15: the same controller with the ideal variable damper instead of the MR damper.
+    for road in RANDOM_ROADS:
+        cases.append(Case("hb", road, 15.0, device="ideal"))
+        for tau in TAUS:
+            cases.append(Case("hb", road, 15.0, tau=tau, device="ideal"))
     return cases
 
 
@@ -315,6 +358,10 @@ def record(system):
     for corner in CORNERS:
         if names.get(f"damper_{corner}") == "MRDamper.fmu":
             out.append(f"damper_{corner}.current")
+        if names.get(f"damper_{corner}") == "IdealVariableDamper.fmu":
+            out.append(f"damper_{corner}.damping")
+        if names.get(f"ctrl_{corner}") is not None:
+            out.append(f"damper_{corner}.demand_unrealized")
         if names.get(f"ctrl_{corner}") == "HybridBalance.fmu":
             out += [f"ctrl_{corner}.{p}" for p in CONTROLLER_PARAMETERS]
     return out
@@ -413,6 +460,15 @@ def metrics(result):
     m["tractor.aw"] = float(result["truck.tractor.aw"][-1])
     m["trailer.aw"] = float(result["truck.semitrailer.aw"][-1])
     for corner in CORNERS:
+        if f"damper_{corner}.demand_unrealized" in names:
+            # Issue 15: how much of the demand the device delivers, over the metrics window:
+            # the fraction of communication points whose demand is out of the device's
+            # reach (its own flag: wrong sign or saturated, lag not counted) and
+            # mean|force| / mean|demand| (lag, saturation and hysteresis together).
+            m[f"{corner}.unrealized"] = float(np.mean(np.asarray(result[f"damper_{corner}.demand_unrealized"])[window]))
+            demand = np.abs(np.asarray(result[f"ctrl_{corner}.force_demand"])[window])
+            force = np.abs(np.asarray(result[f"damper_{corner}.force"])[window])
+            m[f"{corner}.force_ratio"] = float(np.mean(force) / np.mean(demand))
         if f"ctrl_{corner}.force_demand" in names and f"ctrl_{corner}.c_crit" in names:
             n = switches(result, corner)
             if n is not None:
@@ -445,6 +501,65 @@ SEED_SAYS = {
     9: "noise: more switching (Fig. 7.52), RMS tyre forces almost unaffected (Fig. 7.51)",
     10: "bump/pothole 10 m/s: peaks slightly reduced, fewer free oscillations (Figs. 7.47-7.48)",
 }
+
+
+# Issue 15: the devices the reference compares (an MR damper with 3x the current-dependent
+# force as well: does more force authority make the MR damper feel the lag?).
+REFERENCE_DEVICES = ("mr", "ideal", "ideal_wide", "mr_x3")
+DEVICE_TEXT = {
+    "mr": "MRDamper (lag on the current)",
+    "ideal": "IdealVariableDamper c 4.6-191 kN.s/m (lag on c)",
+    "ideal_wide": f"IdealVariableDamper c 0-{IDEAL_WIDE:g} c_crit (lag on c)",
+    "mr_x3": "MRDamper, current-dependent coefficients x3",
+}
+
+
+def tau_ratios(get, road, speeds, device="mr"):
+    """Per speed: metrics at tau 20 ms divided by those at 5 ms (same road, same device)."""
+    out = []
+    for v in speeds:
+        fast = get(Case("hb", road, v, tau=TAUS[0], device=device))
+        slow = get(Case("hb", road, v, tau=TAUS[-1], device=device))
+        out.append({k: slow[k] / fast[k] for k in fast if k in slow and fast[k] != 0.0})
+    return out
+
+
+def device_claims(get, device, speeds=SPEEDS):
+    """Claims 5-10 with the hybrid balance driving `device`: (item, text, holds, detail)."""
+    grid = [(road, v) for road in RANDOM_ROADS for v in speeds]
+    P = {g: get(Case("passive", *g)) for g in grid}
+    H = {g: get(Case("hb", *g, device=device)) for g in grid}
+    M0 = {g: get(Case("mr0", *g, device=device)) for g in grid}
+    floor = "MR 0 A" if device == "mr" else "c_min"
+    claims = []
+    worst = max(H[g][f"{a}.{k}"] / P[g][f"{a}.{k}"] for g in grid for a in CORNERS for k in ("rms", "max", "damage"))
+    claims.append((5, "hb100 < passive: RMS, max, damage, drive+trailer, all roads/speeds", worst < 1.0, f"worst ratio {worst:.3f}"))
+    best = min(M0[g][f"{a}.{k}"] / P[g][f"{a}.{k}"] for g in grid for a in CORNERS for k in ("rms", "max"))
+    claims.append((6, f"{floor} > passive: RMS and max, drive+trailer, all roads/speeds", best > 1.0, f"smallest ratio {best:.3f}"))
+    th = max(H[g]["trailer.heave"] / P[g]["trailer.heave"] for g in grid)
+    claims.append((7, "trailer heave falls everywhere", th < 1.0, f"worst ratio {th:.3f}"))
+    tp = [H[g]["trailer.pitch"] / P[g]["trailer.pitch"] for g in grid]
+    claims.append((7, "trailer pitch falls everywhere", max(tp) < 1.0, "ratios " + " ".join(f"{x:.2f}" for x in tp)))
+    tr = [H[g]["tractor.heave"] / P[g]["tractor.heave"] for g in grid]
+    claims.append((7, "tractor heave does not improve (none < 0.99, mean > 1)", min(tr) > 0.99 and np.mean(tr) > 1.0,
+                   f"ratios {min(tr):.3f}..{max(tr):.3f}"))
+    ratios = [r for road in RANDOM_ROADS for r in tau_ratios(get, road, speeds, device)]
+    rr = [r[f"{a}.rms"] for r in ratios for a in CORNERS]
+    mr = [r[f"{a}.max"] for r in ratios for a in CORNERS]
+    claims.append((8, "tau 5 -> 20 ms: RMS rises everywhere, max on average", min(rr) > 1.0 and np.mean(mr) > 1.0,
+                   f"RMS x{min(rr):.3f}..{max(rr):.3f}, max mean x{np.mean(mr):.3f}"))
+    claims.append((8, "... max rises more than RMS (mean)", np.mean(mr) > np.mean(rr), f"max x{np.mean(mr):.3f} vs RMS x{np.mean(rr):.3f}"))
+    sw = min(get(Case("hb", *g, noise=True, device=device))[f"{a}.switches"] / get(Case("hb", *g, device=device))[f"{a}.switches"] for g in grid for a in CORNERS)
+    dr = max(abs(get(Case("hb", *g, noise=True, device=device))[f"{a}.rms"] / get(Case("hb", *g, device=device))[f"{a}.rms"] - 1.0)
+             for g in grid for a in CORNERS)
+    claims.append((9, "noise: switches up, RMS within 3 %", sw > 1.0 and dr < 0.03, f"switches x{sw:.2f} or more, RMS change <= {dr * 100:.1f} %"))
+    for b_label, b in (("Table 7.6 b_2 0.5", (None, None)), ("b_2 = b_3 = 0.2", B_ROAD)):
+        ratios = [get(Case("hb", road, IMPULSE_SPEED, b_2=b[0], b_3=b[1], device=device))[f"{a}.{k}"]
+                  / get(Case("passive", road, IMPULSE_SPEED))[f"{a}.{k}"]
+                  for road in ("bump", "pothole") for a in CORNERS for k in ("max", "after_rms")]
+        claims.append((10, f"bump/pothole, {b_label}: peak and after-RMS lower", max(ratios) < 1.0,
+                       f"ratios {min(ratios):.2f}..{max(ratios):.2f}"))
+    return claims
 
 
 class _Runner:
@@ -512,6 +627,47 @@ def _plot_vs_speed(get, path, title, series, keys):
             ax.tick_params(labelsize=7)
     axes[0][0].legend(fontsize=6)
     fig.suptitle(title, fontsize=9)
+    fig.tight_layout()
+    fig.savefig(path, dpi=80)
+    plt.close(fig)
+
+
+def _plot_devices(get, path):
+    """Issue 15: tyre-force metrics at tau relative to tau 5 ms per device (mean over 5-25
+    m/s, bars = min..max), and the demand realization (unrealized fraction, mean|force| /
+    mean|demand|; mean over speeds and both roads)."""
+    plt = _plt()
+    keys = [("drive.rms", "drive RMS"), ("drive.max", "drive max"), ("trailer.rms", "trailer RMS"), ("trailer.max", "trailer max")]
+    fig, axes = plt.subplots(len(RANDOM_ROADS) + 1, len(keys), figsize=(13, 8.4), sharex=True)
+    taus_ms = [t * 1e3 for t in TAUS]
+    styles = dict(zip(REFERENCE_DEVICES, ("C3o-", "C0s-", "C2^-", "C1v--")))
+    for row, road in enumerate(RANDOM_ROADS):
+        for col, (key, label) in enumerate(keys):
+            ax = axes[row][col]
+            for d in REFERENCE_DEVICES:
+                ratio = np.array([[get(Case("hb", road, v, tau=t, device=d))[key] / get(Case("hb", road, v, tau=TAUS[0], device=d))[key]
+                                   for v in SPEEDS] for t in TAUS])
+                mean = ratio.mean(axis=1)
+                ax.errorbar(taus_ms, mean, yerr=[mean - ratio.min(axis=1), ratio.max(axis=1) - mean], fmt=styles[d], lw=1, ms=3,
+                            capsize=2, label=d)
+            ax.set_title(f"{road}: {label} / (tau 5 ms)", fontsize=8)
+            ax.grid(True, lw=0.3)
+            ax.tick_params(labelsize=7)
+    realization = [("drive.unrealized", "drive: demand unrealized"), ("trailer.unrealized", "trailer: demand unrealized"),
+                   ("drive.force_ratio", "drive: mean|F| / mean|demand|"), ("trailer.force_ratio", "trailer: mean|F| / mean|demand|")]
+    for col, (key, label) in enumerate(realization):
+        ax = axes[-1][col]
+        for d in REFERENCE_DEVICES:
+            ax.plot(taus_ms, [np.mean([get(Case("hb", road, v, tau=t, device=d))[key] for road in RANDOM_ROADS for v in SPEEDS]) for t in TAUS],
+                    styles[d], lw=1, ms=3, label=d)
+        ax.set_title(label, fontsize=8)
+        ax.set_xlabel("tau [ms]", fontsize=8)
+        ax.grid(True, lw=0.3)
+        ax.tick_params(labelsize=7)
+        if "force_ratio" in key:
+            ax.set_yscale("log")
+    axes[0][0].legend(fontsize=7)
+    fig.suptitle("Hybrid balance, damper .fmu swapped: tau sensitivity per device (Guglielmino et al. 2008 Fig. 7.55; issue 15)", fontsize=9)
     fig.tight_layout()
     fig.savefig(path, dpi=80)
     plt.close(fig)
@@ -609,47 +765,54 @@ def reference(run, out, fmu_dir=runs.DIST):
     for key in ("drive.rms", "trailer.rms", "tractor.heave", "tractor.pitch", "trailer.heave", "trailer.pitch"):
         w(f"  {key:14s} passive {ps[key]:10.4g}   hb100 {hs[key]:10.4g}   ratio {hs[key] / ps[key]:.3f}")
 
-    # --- claims
-    grid = [(road, v) for road in RANDOM_ROADS for v in SPEEDS]
-    P = {g: get(Case("passive", *g)) for g in grid}
-    H = {g: get(Case("hb", *g)) for g in grid}
-    M0 = {g: get(Case("mr0", *g)) for g in grid}
-    claims = []
-    worst = max(H[g][f"{a}.{k}"] / P[g][f"{a}.{k}"] for g in grid for a in CORNERS for k in ("rms", "max", "damage"))
-    claims.append((5, "hb100 < passive: RMS, max, damage, drive+trailer, all roads/speeds", worst < 1.0, f"worst ratio {worst:.3f}"))
-    best = min(M0[g][f"{a}.{k}"] / P[g][f"{a}.{k}"] for g in grid for a in CORNERS for k in ("rms", "max"))
-    claims.append((6, "MR 0 A > passive: RMS and max, drive+trailer, all roads/speeds", best > 1.0, f"smallest ratio {best:.3f}"))
-    th = max(H[g]["trailer.heave"] / P[g]["trailer.heave"] for g in grid)
-    claims.append((7, "trailer heave falls everywhere", th < 1.0, f"worst ratio {th:.3f}"))
-    tp = [H[g]["trailer.pitch"] / P[g]["trailer.pitch"] for g in grid]
-    claims.append((7, "trailer pitch falls everywhere", max(tp) < 1.0, "ratios " + " ".join(f"{x:.2f}" for x in tp)))
-    tr = [H[g]["tractor.heave"] / P[g]["tractor.heave"] for g in grid]
-    claims.append((7, "tractor heave does not improve (none < 0.99, mean > 1)", min(tr) > 0.99 and np.mean(tr) > 1.0,
-                   f"ratios {min(tr):.3f}..{max(tr):.3f}"))
-    rr, mr = [], []
-    for g in grid:
-        fast, slow = get(Case("hb", *g, tau=0.005)), get(Case("hb", *g, tau=0.020))
-        for a in CORNERS:
-            rr.append(slow[f"{a}.rms"] / fast[f"{a}.rms"])
-            mr.append(slow[f"{a}.max"] / fast[f"{a}.max"])
-    claims.append((8, "tau 5 -> 20 ms: RMS rises everywhere, max on average", min(rr) > 1.0 and np.mean(mr) > 1.0,
-                   f"RMS x{min(rr):.3f}..{max(rr):.3f}, max mean x{np.mean(mr):.3f}"))
-    claims.append((8, "... max rises more than RMS (mean)", np.mean(mr) > np.mean(rr), f"max x{np.mean(mr):.3f} vs RMS x{np.mean(rr):.3f}"))
-    sw = min(get(Case("hb", *g, noise=True))[f"{a}.switches"] / get(Case("hb", *g))[f"{a}.switches"] for g in grid for a in CORNERS)
-    dr = max(abs(get(Case("hb", *g, noise=True))[f"{a}.rms"] / get(Case("hb", *g))[f"{a}.rms"] - 1.0) for g in grid for a in CORNERS)
-    claims.append((9, "noise: switches up, RMS within 3 %", sw > 1.0 and dr < 0.03, f"switches x{sw:.2f} or more, RMS change <= {dr * 100:.1f} %"))
-    for b_label, b in (("Table 7.6 b_2 0.5", (None, None)), ("b_2 = b_3 = 0.2", B_ROAD)):
-        ratios = [get(Case("hb", road, IMPULSE_SPEED, b_2=b[0], b_3=b[1]))[f"{a}.{k}"] / get(Case("passive", road, IMPULSE_SPEED))[f"{a}.{k}"]
-                  for road in ("bump", "pothole") for a in CORNERS for k in ("max", "after_rms")]
-        claims.append((10, f"bump/pothole, {b_label}: peak and after-RMS lower", max(ratios) < 1.0,
-                       f"ratios {min(ratios):.2f}..{max(ratios):.2f}"))
+    # --- issue 15: the damper .fmu swapped (same controller FMU), tau 5-20 ms
     w("")
-    w("Claims (issue 6, truck items 5-10): seed says | ours")
+    w("Damper swapped under the same hybrid balance (issue 15): " + "; ".join(f"{d}: {DEVICE_TEXT[d]}" for d in REFERENCE_DEVICES))
+    w("per tau: RMS | max |dynamic tyre force| [kN], drive ; trailer, then the fraction of communication points whose")
+    w("demand is out of the device's reach (demand_unrealized) and mean|force| / mean|demand|, drive/trailer")
+    for road in RANDOM_ROADS:
+        for d in REFERENCE_DEVICES:
+            w(f"  {road} {d}:")
+            for v in SPEEDS:
+                cells = []
+                for tau in TAUS:
+                    m = get(Case("hb", road, v, tau=tau, device=d))
+                    cells.append(f"{m['drive.rms'] / 1e3:5.2f}|{m['drive.max'] / 1e3:5.1f} ; {m['trailer.rms'] / 1e3:5.2f}|{m['trailer.max'] / 1e3:5.1f}"
+                                 f" u {m['drive.unrealized']:.2f}/{m['trailer.unrealized']:.2f} F/D {m['drive.force_ratio']:.2f}/{m['trailer.force_ratio']:.2f}")
+                w(f"    {v:4.0f} " + " | ".join(f"{format(t * 1e3, 'g')} ms {c}" for t, c in zip(TAUS, cells)))
+    w("")
+    w("tau 20 ms / 5 ms per device (min..max over 5-25 m/s; issue 15's monolithic ideal model: drive/trailer RMS")
+    w("x1.12-1.15 / x1.67-1.73, max x1.05-1.27 / x1.48-1.79):")
+    w(f"  {'device':10s} {'road':6s} | {'drive RMS':>13s} {'drive max':>13s} | {'trailer RMS':>13s} {'trailer max':>13s} | "
+      f"{'unrealized d/t (5 ms)':>21s} | {'F/D d/t 5 ms':>12s} {'20 ms':>9s}")
+    for d in REFERENCE_DEVICES:
+        for road in RANDOM_ROADS:
+            r = tau_ratios(get, road, SPEEDS, d)
+            fast = [get(Case("hb", road, v, tau=TAUS[0], device=d)) for v in SPEEDS]
+            slow = [get(Case("hb", road, v, tau=TAUS[-1], device=d)) for v in SPEEDS]
+
+            def span(key):
+                x = [q[key] for q in r]
+                return f"x{min(x):.2f}-{max(x):.2f}"
+
+            def mean(ms, key):
+                return np.mean([q[key] for q in ms])
+
+            w(f"  {d:10s} {road:6s} | {span('drive.rms'):>13s} {span('drive.max'):>13s} | {span('trailer.rms'):>13s} {span('trailer.max'):>13s} | "
+              f"{mean(fast, 'drive.unrealized'):10.2f}/{mean(fast, 'trailer.unrealized'):.2f}      | "
+              f"{mean(fast, 'drive.force_ratio'):7.2f}/{mean(fast, 'trailer.force_ratio'):.2f} {mean(slow, 'drive.force_ratio'):4.2f}/{mean(slow, 'trailer.force_ratio'):.2f}")
+
+    # --- claims
+    claims = [c + ("mr",) for c in device_claims(get, "mr")]
+    for d in REFERENCE_DEVICES[1:]:
+        claims += [c + (d,) for c in device_claims(get, d)]
+    w("")
+    w("Claims (issue 6, truck items 5-10): seed says | ours, per damper device (issue 15)")
     for item in sorted(SEED_SAYS):
         w(f"  {item}. seed: {SEED_SAYS[item]}")
-        for n, text, ok, detail in claims:
+        for n, text, ok, detail, d in claims:
             if n == item:
-                w(f"     [{_yes(ok):>3s}] {text:62s} {detail}")
+                w(f"     [{_yes(ok):>3s}] {d:10s} {text:62s} {detail}")
 
     # --- plots
     results = get.results
@@ -675,6 +838,8 @@ def reference(run, out, fmu_dir=runs.DIST):
     tau_series.append((lambda r, v: Case("passive", r, v), "passive", "C0--"))
     _plot_vs_speed(get, out / "fig7_55_tau.png", "Seed 001 Fig. 7.55: max dynamic tyre force [kN] vs MR time constant", tau_series,
                    [("drive.max", "drive max"), ("trailer.max", "trailer max"), ("drive.rms", "drive RMS"), ("trailer.rms", "trailer RMS")])
+
+    _plot_devices(get, out / "tau_sensitivity_devices.png")
 
     with open(out / "truck_metrics.csv", "w") as f:
         keys = sorted({k for m in get.metrics.values() for k in m})
