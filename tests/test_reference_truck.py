@@ -51,6 +51,24 @@ def test_variants_are_plain_identifiers_and_write_as_ssp(dist, tmp_path):
     assert back.component("ctrl_trailer").parameters["c_crit"] == pytest.approx(44506 / 0.2, rel=2e-3)
 
 
+def test_ideal_variant_swaps_only_the_damper_fmu(dist):
+    """Issue 15: the ideal-device variant is the MR variant with only the damper .fmu (and
+    its parameters) replaced: same controller FMU and parameters, same wiring."""
+    variants = truck.systems(dist)
+    for road in truck.RANDOM_ROADS:
+        for tau in truck.TAUS:
+            mr = truck.build(dist, Case("hb", road, 15.0, tau=tau))
+            ideal = variants[Case("hb", road, 15.0, tau=tau, device="ideal").name]  # ships in dist/
+            assert mr.connections == ideal.connections
+            for a, b in zip(mr.components, ideal.components):
+                assert a.name == b.name
+                if a.name.startswith("damper_"):
+                    assert (a.fmu, b.fmu) == ("MRDamper.fmu", "IdealVariableDamper.fmu")
+                    assert b.parameters == {"c_min": truck.IDEAL_C_MIN, "c_max": truck.IDEAL_C_MAX, "tau": tau}
+                else:
+                    assert (a.fmu, a.parameters) == (b.fmu, b.parameters)
+
+
 def test_deterministic_and_switches_rebuilt_exactly(dist):
     run = runs.fmpy_runner(dist)
     system = truck.build(dist, Case("hb", "bump", 10.0, noise=True))

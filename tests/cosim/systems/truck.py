@@ -358,8 +358,10 @@ def record(system):
     for corner in CORNERS:
         if names.get(f"damper_{corner}") == "MRDamper.fmu":
             out.append(f"damper_{corner}.current")
+            if names.get(f"ctrl_{corner}") is not None:
+                out.append(f"damper_{corner}.current_command")
         if names.get(f"damper_{corner}") == "IdealVariableDamper.fmu":
-            out.append(f"damper_{corner}.damping")
+            out += [f"damper_{corner}.damping", f"damper_{corner}.damping_command", f"damper_{corner}.c_min"]
         if names.get(f"ctrl_{corner}") is not None:
             out.append(f"damper_{corner}.demand_unrealized")
         if names.get(f"ctrl_{corner}") == "HybridBalance.fmu":
@@ -469,6 +471,13 @@ def metrics(result):
             demand = np.abs(np.asarray(result[f"ctrl_{corner}.force_demand"])[window])
             force = np.abs(np.asarray(result[f"damper_{corner}.force"])[window])
             m[f"{corner}.force_ratio"] = float(np.mean(force) / np.mean(demand))
+            # ... and of those, at the device's floor (0 A / c_min: it cannot go softer)
+            unrealized = np.asarray(result[f"damper_{corner}.demand_unrealized"])[window] > 0.5
+            for command, floor in ((f"damper_{corner}.current_command", 0.0), (f"damper_{corner}.damping_command", f"damper_{corner}.c_min")):
+                if command in names:
+                    x = np.asarray(result[command])[window]
+                    floor = floor if isinstance(floor, float) else float(result[floor][0])
+                    m[f"{corner}.unrealized_floor"] = float(np.mean(unrealized & (x <= floor * (1.0 + 1e-12))))
         if f"ctrl_{corner}.force_demand" in names and f"ctrl_{corner}.c_crit" in names:
             n = switches(result, corner)
             if n is not None:
@@ -769,7 +778,8 @@ def reference(run, out, fmu_dir=runs.DIST):
     w("")
     w("Damper swapped under the same hybrid balance (issue 15): " + "; ".join(f"{d}: {DEVICE_TEXT[d]}" for d in REFERENCE_DEVICES))
     w("per tau: RMS | max |dynamic tyre force| [kN], drive ; trailer, then the fraction of communication points whose")
-    w("demand is out of the device's reach (demand_unrealized) and mean|force| / mean|demand|, drive/trailer")
+    w("demand is out of the device's reach (demand_unrealized; in brackets: with the command at the device's floor, 0 A or")
+    w("c_min, i.e. it cannot go softer; the rest is at its ceiling) and mean|force| / mean|demand|, drive/trailer")
     for road in RANDOM_ROADS:
         for d in REFERENCE_DEVICES:
             w(f"  {road} {d}:")
@@ -778,13 +788,14 @@ def reference(run, out, fmu_dir=runs.DIST):
                 for tau in TAUS:
                     m = get(Case("hb", road, v, tau=tau, device=d))
                     cells.append(f"{m['drive.rms'] / 1e3:5.2f}|{m['drive.max'] / 1e3:5.1f} ; {m['trailer.rms'] / 1e3:5.2f}|{m['trailer.max'] / 1e3:5.1f}"
-                                 f" u {m['drive.unrealized']:.2f}/{m['trailer.unrealized']:.2f} F/D {m['drive.force_ratio']:.2f}/{m['trailer.force_ratio']:.2f}")
+                                 f" u {m['drive.unrealized']:.2f}/{m['trailer.unrealized']:.2f} (floor {m['drive.unrealized_floor']:.2f}/{m['trailer.unrealized_floor']:.2f})"
+                                 f" F/D {m['drive.force_ratio']:.2f}/{m['trailer.force_ratio']:.2f}")
                 w(f"    {v:4.0f} " + " | ".join(f"{format(t * 1e3, 'g')} ms {c}" for t, c in zip(TAUS, cells)))
     w("")
     w("tau 20 ms / 5 ms per device (min..max over 5-25 m/s; issue 15's monolithic ideal model: drive/trailer RMS")
     w("x1.12-1.15 / x1.67-1.73, max x1.05-1.27 / x1.48-1.79):")
     w(f"  {'device':10s} {'road':6s} | {'drive RMS':>13s} {'drive max':>13s} | {'trailer RMS':>13s} {'trailer max':>13s} | "
-      f"{'unrealized d/t (5 ms)':>21s} | {'F/D d/t 5 ms':>12s} {'20 ms':>9s}")
+      f"{'unrealized d/t (5 ms)':>21s} {'at floor':>9s} | {'F/D d/t 5 ms':>12s} {'20 ms':>9s}")
     for d in REFERENCE_DEVICES:
         for road in RANDOM_ROADS:
             r = tau_ratios(get, road, SPEEDS, d)
@@ -799,7 +810,8 @@ def reference(run, out, fmu_dir=runs.DIST):
                 return np.mean([q[key] for q in ms])
 
             w(f"  {d:10s} {road:6s} | {span('drive.rms'):>13s} {span('drive.max'):>13s} | {span('trailer.rms'):>13s} {span('trailer.max'):>13s} | "
-              f"{mean(fast, 'drive.unrealized'):10.2f}/{mean(fast, 'trailer.unrealized'):.2f}      | "
+              f"{mean(fast, 'drive.unrealized'):10.2f}/{mean(fast, 'trailer.unrealized'):.2f}      "
+              f"{mean(fast, 'drive.unrealized_floor'):4.2f}/{mean(fast, 'trailer.unrealized_floor'):.2f} | "
               f"{mean(fast, 'drive.force_ratio'):7.2f}/{mean(fast, 'trailer.force_ratio'):.2f} {mean(slow, 'drive.force_ratio'):4.2f}/{mean(slow, 'trailer.force_ratio'):.2f}")
 
     # --- claims
