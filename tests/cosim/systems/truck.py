@@ -659,6 +659,8 @@ def _plot_devices(get, path):
                 mean = ratio.mean(axis=1)
                 ax.errorbar(taus_ms, mean, yerr=[mean - ratio.min(axis=1), ratio.max(axis=1) - mean], fmt=styles[d], lw=1, ms=3,
                             capsize=2, label=d)
+            if key.startswith("trailer"):
+                ax.set_yscale("log")  # the wide device's lock-up reaches x47
             ax.set_title(f"{road}: {label} / (tau 5 ms)", fontsize=8)
             ax.grid(True, lw=0.3)
             ax.tick_params(labelsize=7)
