@@ -30,7 +30,7 @@ def get(dist):
     def get(case):
         if case not in _cache:
             system = truck.build(dist, case)
-            _cache[case] = truck.metrics(run(system, record=truck.record(system)))
+            _cache[case] = truck.metrics(run(system, record=truck.record(system) + truck.record_realization(system)))
         return _cache[case]
 
     return get

@@ -362,11 +362,17 @@ def record(system):
                 out.append(f"damper_{corner}.current_command")
         if names.get(f"damper_{corner}") == "IdealVariableDamper.fmu":
             out += [f"damper_{corner}.damping", f"damper_{corner}.damping_command", f"damper_{corner}.c_min"]
-        if names.get(f"ctrl_{corner}") is not None:
-            out.append(f"damper_{corner}.demand_unrealized")
         if names.get(f"ctrl_{corner}") == "HybridBalance.fmu":
             out += [f"ctrl_{corner}.{p}" for p in CONTROLLER_PARAMETERS]
     return out
+
+
+def record_realization(system):
+    """The dampers' Boolean `demand_unrealized` flags of the controlled corners, for the
+    realization metrics (issue 15). Separate from `record` because libcosim's observer
+    records Reals only; our FMPy master records Booleans as 0/1."""
+    names = {c.name for c in system.components}
+    return [f"damper_{corner}.demand_unrealized" for corner in CORNERS if f"ctrl_{corner}" in names]
 
 
 def _splitmix64(z):
@@ -582,7 +588,7 @@ class _Runner:
         if case not in self.metrics:
             started = time.time()
             system = build(self.fmu_dir, case)
-            r = self.run(system, record=record(system))
+            r = self.run(system, record=record(system) + record_realization(system))
             self.wall[case] = time.time() - started
             self.metrics[case] = metrics(r)
             if case in self.keep:
