@@ -27,6 +27,9 @@ Choices (see truck.md for the reasoning):
   the plant's benchmark values / 0.15), so b_2 = b_3 = 0.2 give Table 7.4's damping rates.
 - MR damper sized for the truck: the current-dependent coefficients of the MRDamper's
   assumed 2000-kg-car-sized law times ``MR_SCALE`` (6); the 0 A coefficients unchanged.
+- Issue 15: ``Case(device=...)`` swaps only the damper .fmu under the same HybridBalance:
+  the IdealVariableDamper at the MR damper's level ("ideal", ships), and two probes for the
+  reference ("ideal_wide", "mr_x3"); see DEVICES and truck.md.
 """
 
 from __future__ import annotations
