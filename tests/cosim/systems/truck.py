@@ -211,7 +211,7 @@ class Case:
                 label += "_noise"
         elif self.damper == "mr0":
             # the device's fail-safe floor: 0 A for the MR damper, c held at c_min otherwise
-            label = "mr0A" if self.device == "mr" else f"{self.device}_cmin"
+            label = "mr0A" if self.device == "mr" else f"{self.device}_{'0A' if self.device.startswith('mr') else 'cmin'}"
         else:
             label = "passive"
         speed = f"{self.speed:g}".replace(".", "p")
@@ -285,7 +285,7 @@ def build(fmu_dir, case: Case) -> ssp.System:
             conns.append(ssp.Connection(f"{ctrl}.force_demand", f"{damp}.force_demand"))
     damper_text = {
         "passive": "passive viscous benchmark dampers (bilinear, damping ratio 0.15 bound / 0.35 rebound)",
-        "mr0": "passive MR dampers at 0 A (fail-safe)" if case.device == "mr" else "ideal variable dampers held at c_min",
+        "mr0": "passive MR dampers at 0 A (fail-safe)" if case.device.startswith("mr") else "ideal variable dampers held at c_min",
         "hb": f"{'ideal variable dampers' if case.device.startswith('ideal') else 'MR dampers'} (tau {case.tau * 1000:g} ms) under hybrid balance, {case.b_r * 100:g} % cancellation, "
         f"b_2 {case.b[0]:g}, b_3 {case.b[1]:g}" + (", measurement noise" if case.noise else ""),
     }[case.damper]
