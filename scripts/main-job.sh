@@ -6,5 +6,4 @@ cd "$(dirname "$0")/.."
 source scripts/python-env.sh
 
 cargo run --release -p packaging
-cd tests
-"$PYTHON" -m cosim reference --out ../out "$@"
+"$COSIM" reference --out out "$@"

@@ -3,7 +3,9 @@ if [ ! -x .venv/bin/python ] || ! .venv/bin/python -c "import fmpy, numpy, pytes
   python3 -m venv .venv
   .venv/bin/pip install --quiet --upgrade pip
 fi
-# Cheap when everything is installed already; keeps the venv in step with the pins.
-.venv/bin/pip install --quiet -r tests/requirements.txt
+# Cheap when everything is installed already; keeps the venv in step with the pins. The
+# co-simulation package is installed editable: `cosim` (the command) runs the sources in cosim/.
+.venv/bin/pip install --quiet -r tests/requirements.txt -e ./cosim
 PYTHON="$PWD/.venv/bin/python"
-export PYTHON
+COSIM="$PWD/.venv/bin/cosim"
+export PYTHON COSIM

@@ -7,7 +7,7 @@
     python -m cosim ssp [--dist DIR]
         write every reference system as DIR/<name>.ssp (the FMUs must be in DIR)
 
-Run it from the `tests/` directory (or with `tests/` on PYTHONPATH).
+Installed as the `cosim` command (`pip install -e cosim`; scripts/python-env.sh does it).
 """
 
 from __future__ import annotations
@@ -81,7 +81,7 @@ def cmd_ssp(args):
 
 
 def main(argv=None):
-    parser = argparse.ArgumentParser(prog="python -m cosim", description=__doc__.split("\n")[0])
+    parser = argparse.ArgumentParser(prog="cosim", description=__doc__.split("\n")[0])
     parser.add_argument("--dist", default=str(runs.DIST), help="folder with the FMUs (default: dist/)")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("reference", help="run the seeds' reference comparisons")

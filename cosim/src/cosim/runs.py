@@ -11,7 +11,7 @@ import numpy as np
 
 from . import master, ssp
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[3]  # cosim/src/cosim/runs.py -> the repository
 DIST = ROOT / "dist"
 
 
