@@ -6,6 +6,8 @@
         run any SSP and write every connected signal to CSV
     python -m cosim ssp [--dist DIR]
         write every reference system as DIR/<name>.ssp (the FMUs must be in DIR)
+    python -m cosim sweep STUDY.toml [--out FILE.parquet] [--scheduler ADDRESS] [--workers N]
+        run a design study on Dask (cosim/src/cosim/study.py describes the file format)
 
 Installed as the `cosim` command (`pip install -e cosim`; scripts/python-env.sh does it).
 """
@@ -80,6 +82,19 @@ def cmd_ssp(args):
     return 0
 
 
+def cmd_sweep(args):
+    from . import sweep
+
+    name, out, table, stats = sweep.run_file(args.study, pathlib.Path(args.dist), out=args.out, scheduler=args.scheduler,
+                                             workers=args.workers, progress=not args.quiet)
+    print(sweep.summary(name, out, stats))
+    if args.report:
+        from . import tradeoff
+
+        print(f"report: {tradeoff.write_report(args.study, out, args.report)}")
+    return 0
+
+
 def main(argv=None):
     parser = argparse.ArgumentParser(prog="cosim", description=__doc__.split("\n")[0])
     parser.add_argument("--dist", default=str(runs.DIST), help="folder with the FMUs (default: dist/)")
@@ -97,6 +112,15 @@ def main(argv=None):
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("ssp", help="write every reference system as an SSP into --dist")
     p.set_defaults(func=cmd_ssp)
+    p = sub.add_parser("sweep", help="run a design study (a TOML study file) on Dask")
+    p.add_argument("study")
+    p.add_argument("--out", help="result file (default: the study file's name with .parquet)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: $DASK_SCHEDULER_ADDRESS, "
+                   "else a LocalCluster with one worker process per core)")
+    p.add_argument("--workers", type=int, help="worker processes of the LocalCluster (default: one per core)")
+    p.add_argument("--report", help="also write the trade-off HTML report into this folder")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=cmd_sweep)
     args = parser.parse_args(argv)
     return args.func(args)
 
