@@ -309,7 +309,7 @@ def run_study(runs, out, client, progress=True, label="sweep", window=None, on_r
              "run_s": 0.0}
     bar = Progress(len(runs), len(runs) - len(todo), label, enabled=progress)
     started = time.perf_counter()
-    blobs, static = {}, {}
+    static, in_flight = {}, set()
     try:
         if todo:
             from distributed import as_completed
@@ -341,11 +341,14 @@ def run_study(runs, out, client, progress=True, label="sweep", window=None, on_r
                 needed = {ssp_sha: scattered[ssp_sha], **{s: scattered[s] for s in swap.values()}}
                 # pure=False + the content key as the task name: a rerun of the same key on
                 # another client is still executed (results live in Parquet, not the cluster).
-                return client.submit(execute, spec, needed, key=f"cosim-run-{r.key}", pure=False, retries=1)
+                future = client.submit(execute, spec, needed, key=f"cosim-run-{r.key}", pure=False, retries=1)
+                in_flight.add(future)
+                return future
 
             pending = as_completed([submit() for _ in range(min(window, len(queue)))])
             for future in pending:
                 row = future.result()
+                in_flight.discard(future)
                 future.release()
                 row = {**static.pop(row["key"]), **row}
                 writer.add(row)
@@ -359,6 +362,8 @@ def run_study(runs, out, client, progress=True, label="sweep", window=None, on_r
                 if queue:
                     pending.add(submit())
     finally:
+        if in_flight:  # interrupted: what was still running is not recorded, so it stops
+            client.cancel(list(in_flight))
         bar.close()
         stats["wall_s"] = time.perf_counter() - started
         table = writer.merge()
