@@ -7,7 +7,11 @@ A worker process killed mid-study, an interrupted study resumed, a parameter an 
 import hashlib
 import json
 import os
+import pathlib
+import re
+import shutil
 import signal
+import subprocess
 import time
 
 import numpy as np
@@ -15,7 +19,7 @@ import pyarrow.parquet as pq
 import pytest
 
 from conftest import DIST
-from cosim import ssp, study, sweep
+from cosim import ssp, study, sweep, tradeoff
 from cosim.systems import quarter_car
 
 distributed = pytest.importorskip("distributed")
@@ -193,3 +197,72 @@ def test_a_refused_parameter_is_a_failed_row_with_the_fmus_message(ssp_dir, clie
     assert "value -5 for 'c_bound' is below its minimum 0" in bad["error"], bad["error"]
     assert bad["plant.body.aw"] is None
     assert rows[1000.0]["status"] == rows[2000.0]["status"] == "ok", "the study went on"
+
+
+def test_pareto_front_is_the_set_no_point_beats_in_both():
+    xs = np.array([1.0, 2.0, 3.0, 2.5, 1.5, 4.0])
+    ys = np.array([5.0, 3.0, 1.0, 3.5, 6.0, 0.5])
+    assert sorted(tradeoff.pareto(xs, ys)) == [0, 1, 2, 5]
+
+
+def chromium_render(page, tmp_path, screenshot=None):
+    """Load `page` in headless Chromium; returns the DOM after load, with a `data-rendered`
+    attribute on <body>: "<figures with naturalWidth > 0>/<figures>"."""
+    exe = shutil.which("chromium") or shutil.which("chromium-browser")
+    if exe is None:
+        pytest.fail("chromium is not installed (scripts/test.sh installs Debian's chromium)")
+    probe = tmp_path / f"probe-{page.name}"
+    check = ("<script>window.addEventListener('load', () => { const imgs = [...document.images]; "
+             "document.body.setAttribute('data-rendered', imgs.filter(i => i.complete && i.naturalWidth > 0).length "
+             "+ '/' + imgs.length); });</script>")
+    probe.write_text(page.read_text().replace("</body>", check + "</body>"))
+    flags = ["--headless", "--no-sandbox", "--disable-gpu", "--disable-background-networking",
+             "--disable-component-update", "--disable-sync", "--no-first-run", "--hide-scrollbars",
+             f"--user-data-dir={tmp_path / 'chromium-profile'}", "--virtual-time-budget=5000"]
+    dom = subprocess.run([exe, *flags, "--dump-dom", probe.as_uri()], capture_output=True, text=True, timeout=120)
+    assert dom.returncode == 0, dom.stderr[-2000:]
+    if screenshot is not None:
+        shot = subprocess.run([exe, *flags, f"--screenshot={screenshot}", "--window-size=1000,1900", probe.as_uri()],
+                              capture_output=True, text=True, timeout=120)
+        assert shot.returncode == 0 and pathlib.Path(screenshot).stat().st_size > 0, shot.stderr[-2000:]
+    return dom.stdout
+
+
+REPORT_STUDY = """
+name = "tiny_tradeoff"
+stop_time = 1.5
+metrics_from = 0.3
+metrics = ["plant.body.aw", "plant.front.f_tyre_rms", "rms(plant.front.deflection)"]
+[set]
+"plant.metrics_start" = 0.3
+[report]
+comfort = "plant.body.aw"
+road_holding = ["plant.front.f_tyre_rms"]
+travel = "rms(plant.front.deflection)"
+[[series]]
+name = "passive"
+ssp = "QC_passive.ssp"
+[series.parameters]
+c = {values = [500.0, 2000.0, 8000.0], scales = {"damper.c_bound" = 1.0, "damper.c_rebound" = 1.0}}
+[[series]]
+name = "SkyhookContinuous"
+ssp = "QC_skyhookcont.ssp"
+[series.parameters]
+"controller.c_sky" = [2000.0, 20000.0]
+"""
+
+
+def test_the_tradeoff_report_renders_every_figure_in_chromium(ssp_dir, client, tmp_path):
+    path = ssp_dir / "tiny_tradeoff.toml"
+    path.write_text(REPORT_STUDY)
+    _, runs = study.load(path, DIST)
+    out = tmp_path / "tiny.parquet"
+    sweep.run_study(runs, out, client, progress=False)
+    page = tradeoff.write_report(path, out, tmp_path / "report")
+    text = page.read_text()
+    assert "http://" not in text and "https://" not in text, "the report must open offline"
+    dom = chromium_render(page, tmp_path)
+    rendered = re.search(r'data-rendered="(\d+)/(\d+)"', dom)
+    assert rendered, "the page did not finish loading in chromium"
+    assert rendered.group(1) == rendered.group(2) == "2", f"figures rendered: {rendered.group(0)}"
+    assert "Pareto front" in dom and "SkyhookContinuous" in dom

@@ -85,8 +85,12 @@ def cmd_ssp(args):
 def cmd_sweep(args):
     from . import sweep
 
-    name, out, table, stats = sweep.run_file(args.study, pathlib.Path(args.dist), out=args.out, scheduler=args.scheduler,
-                                             workers=args.workers, progress=not args.quiet)
+    try:
+        name, out, table, stats = sweep.run_file(args.study, pathlib.Path(args.dist), out=args.out, scheduler=args.scheduler,
+                                                 workers=args.workers, progress=not args.quiet)
+    except KeyboardInterrupt:
+        print("interrupted: the finished runs are kept; the same command runs only the missing ones", file=sys.stderr)
+        return 130
     print(sweep.summary(name, out, stats))
     if args.report:
         from . import tradeoff

@@ -264,7 +264,7 @@ def expand(doc, study_dir, dist, default_name="study"):
     from . import ssp as ssp_module  # the SSP reader, for FMU names and the default stop time
 
     name = doc.get("name", default_name)
-    defaults = {k: v for k, v in doc.items() if k not in ("name", "series")}
+    defaults = {k: v for k, v in doc.items() if k not in ("name", "series", "report")}
     unknown = set(defaults) - _SERIES_KEYS
     if unknown:
         raise StudyError(f"study {name}: unknown keys {sorted(unknown)}")

@@ -34,7 +34,7 @@ from . import study as study_module
 FLUSH_SECONDS = 2.0
 STATUS_OK, STATUS_FAILED = "ok", "failed"
 # Columns every row has (parameters and metrics follow, named as in the study file).
-BASE_COLUMNS = ("key", "study", "series", "seed", "status", "error", "wall_s", "worker", "ssp", "ssp_sha256", "fmu_sha256")
+BASE_COLUMNS = ("key", "study", "series", "design", "seed", "status", "error", "wall_s", "worker", "ssp", "ssp_sha256", "fmu_sha256")
 
 
 # ---------------------------------------------------------------------------------------
@@ -231,7 +231,7 @@ class _Writer:
 
 
 def _static_columns(run: study_module.Run, ssp_sha, fmu_shas):
-    row = {"key": run.key, "study": run.study, "series": run.series, "seed": run.seed,
+    row = {"key": run.key, "study": run.study, "series": run.series, "design": json.dumps(run.design, sort_keys=True), "seed": run.seed,
            "ssp": pathlib.Path(run.ssp).name, "ssp_sha256": ssp_sha, "fmu_sha256": json.dumps(fmu_shas, sort_keys=True)}
     for name, value in run.design.items():
         row[name] = value
