@@ -5,6 +5,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/python-env.sh
+# Headless Chromium loads the trade-off report in tests/test_sweep.py (Debian's package).
+if ! command -v chromium >/dev/null; then
+  apt-get update
+  DEBIAN_FRONTEND=noninteractive apt-get install -y chromium
+fi
 
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings

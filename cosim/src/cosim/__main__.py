@@ -51,12 +51,26 @@ def cmd_reference(args):
     out.mkdir(parents=True, exist_ok=True)
     run = runs.fmpy_runner(args.dist, progress=not args.quiet)
     names = args.only.split(",") if args.only else list(MAIN_JOB)
-    for name in names:
-        started = time.time()
-        print(f"\n=== {name} (FMPy master, results in {out / name}) ===", flush=True)
-        table = _module(name).reference(run, out / name)
-        print(table)
-        print(f"[{name}: wall time {time.time() - started:.1f} s]", flush=True)
+    client = cluster = None
+    if not args.serial:
+        # The runs of a reference go to the design-study engine's cluster, all at once.
+        from . import sweep
+
+        client, cluster = sweep.connect(args.scheduler, args.workers, quiet=True)
+        run.pool = sweep.SystemPool(client, args.dist, progress=not args.quiet)
+        print(f"[Dask: {len(client.nthreads())} workers, {sum(client.nthreads().values())} threads]", flush=True)
+    try:
+        for name in names:
+            started = time.time()
+            print(f"\n=== {name} (FMPy master, results in {out / name}) ===", flush=True)
+            table = _module(name).reference(run, out / name)
+            print(table)
+            print(f"[{name}: wall time {time.time() - started:.1f} s]", flush=True)
+    finally:
+        if client is not None:
+            client.close()
+            if cluster is not None:
+                cluster.close()
     return 0
 
 
@@ -107,6 +121,10 @@ def main(argv=None):
     p.add_argument("--out", default=str(runs.ROOT / "out"))
     p.add_argument("--only", help=f"comma-separated subset of {','.join(MODULES)} (default {','.join(MAIN_JOB)})")
     p.add_argument("--quiet", action="store_true", help="no progress lines")
+    p.add_argument("--serial", action="store_true", help="run in this process, one run at a time (no Dask)")
+    p.add_argument("--scheduler", help="address of a running Dask scheduler (default: $DASK_SCHEDULER_ADDRESS, "
+                   "else a LocalCluster with one worker process per core)")
+    p.add_argument("--workers", type=int, help="worker processes of the LocalCluster (default: one per core)")
     p.set_defaults(func=cmd_reference)
     p = sub.add_parser("run", help="run one SSP")
     p.add_argument("ssp")

@@ -271,7 +271,7 @@ def connect(scheduler=None, workers=None, quiet=False):
         return Client(address), None
     n = workers or os.cpu_count() or 1
     with dask.config.set({"distributed.worker.daemon": False}):
-        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=None,
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, dashboard_address=":0",  # any free port: several clusters may run on one machine
                                silence_logs=40 if quiet else 30)
     return Client(cluster), cluster
 
@@ -392,3 +392,53 @@ def summary(name, out, stats):
     per_run = stats["run_s"] / ran if ran else 0.0
     return (f"{name}: {stats['total']} runs, {stats['skipped']} already in {out}, {ran} ran "
             f"({stats['failed']} failed) in {stats['wall_s']:.1f} s wall, {per_run:.2f} s per run on a worker")
+
+
+# ---------------------------------------------------------------------------------------
+# Systems built in Python (the reference modules) on the same cluster.
+
+
+def _run_system(system, record, fmu_dir, metrics_function, keep):
+    """On a worker: simulate `system` with the FMUs of `fmu_dir`; returns (metrics or None,
+    the record array if `keep` or there is no metrics function, wall time)."""
+    import importlib
+
+    from . import master, runs
+
+    started = time.perf_counter()
+    result = master.simulate(system, runs.fmus(fmu_dir), record=record)
+    metrics = None
+    if metrics_function:
+        module, function = metrics_function.split(":")
+        metrics = getattr(importlib.import_module(module), function)(result)
+    return metrics, (result if keep or not metrics_function else None), time.perf_counter() - started
+
+
+class SystemPool:
+    """Runs many `ssp.System`s at once on a Dask client, the metrics computed where the run
+    happened (only the few records a caller keeps for plots travel back).
+
+    The reference modules use it through `run.pool` (see `runs.fmpy_runner`); the FMU
+    folder must be readable by the workers (a LocalCluster's are)."""
+
+    def __init__(self, client, fmu_dir, progress=True):
+        self.client, self.fmu_dir, self.progress = client, str(pathlib.Path(fmu_dir).resolve()), progress
+
+    def map(self, jobs, label="runs"):
+        """`jobs`: [(system, record, "module:function" or None, keep)] -> [(metrics, result, wall)]
+        in the same order."""
+        from distributed import as_completed
+
+        futures = [self.client.submit(_run_system, system, list(record), self.fmu_dir, fn, keep, pure=False,
+                                      key=f"cosim-system-{system.name}-{k}")
+                   for k, (system, record, fn, keep) in enumerate(jobs)]
+        index = {f.key: k for k, f in enumerate(futures)}
+        out = [None] * len(futures)
+        bar = Progress(len(futures), 0, label, enabled=self.progress)
+        try:
+            for future in as_completed(futures):
+                out[index[future.key]] = future.result()  # a failing reference run stops the job
+                bar.update({"status": STATUS_OK})
+        finally:
+            bar.close()
+        return out

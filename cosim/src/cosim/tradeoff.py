@@ -51,9 +51,14 @@ def _points(table, report):
             y = float(np.mean([np.mean([r[h] for h in holding]) for r in rs]))
             z = float(np.mean([np.mean([r[t] for t in travel]) for r in rs])) if travel else None
             pts.append((json.loads(point), x, y, z, len(rs)))
-        pts.sort(key=lambda p: p[1])
+        # In the order of the design (soft -> hard along a swept damping, low -> high gain).
+        pts.sort(key=lambda p: tuple(v if isinstance(v, (int, float)) else str(v) for v in p[0].values()))
         out[name] = pts
     return out, failed
+
+
+def _axis_label(what, columns):
+    return f"{what}: {columns[0]}" if len(columns) == 1 else f"{what}: mean of {len(columns)} (see table)"
 
 
 def pareto(xs, ys):
@@ -81,10 +86,11 @@ def _figure(points, passive, x_label, y_label, which, title):
         ys = [p[2] if which == "holding" else p[3] for p in pts]
         if name == passive:
             ax.plot(xs, ys, "k-", lw=1.6, marker="o", ms=4, label=f"{name} (soft -> hard)", zorder=3)
-            ax.annotate("soft", (xs[-1], ys[-1]), fontsize=7, xytext=(4, 0), textcoords="offset points")
-            ax.annotate("hard", (xs[0], ys[0]), fontsize=7, xytext=(4, 0), textcoords="offset points")
+            ax.annotate("soft", (xs[0], ys[0]), fontsize=8, xytext=(5, 2), textcoords="offset points")
+            ax.annotate("hard", (xs[-1], ys[-1]), fontsize=8, xytext=(5, 2), textcoords="offset points")
         else:
-            ax.plot(xs, ys, ls=":", lw=0.8, marker=markers[k % len(markers)], ms=5, label=name, color=f"C{k}")
+            ax.plot(xs, ys, ls=":", lw=0.8, marker=markers[k % len(markers)], ms=5, label=f"{name} (low -> high gain)", color=f"C{k}")
+            ax.annotate("low", (xs[0], ys[0]), fontsize=6, color=f"C{k}", xytext=(3, -8), textcoords="offset points")
         all_x += xs
         all_y += ys
         labels += [name] * len(xs)
@@ -122,11 +128,11 @@ def write_report(study_path, results_path, out_dir):
     title = report.get("title", name)
     x_label = f"comfort: {report['comfort']}"
     figures = []
-    png, front = _figure(points, passive, x_label, f"road holding: mean of {', '.join(holding)}", "holding",
+    png, front = _figure(points, passive, x_label, _axis_label("road holding", holding), "holding",
                          f"{title}: comfort vs road holding")
     figures.append(("Comfort vs road holding (RMS dynamic tyre force)", png, front))
     if travel:
-        png, front_t = _figure(points, passive, x_label, f"suspension travel: mean of {', '.join(travel)}", "travel",
+        png, front_t = _figure(points, passive, x_label, _axis_label("suspension travel", travel), "travel",
                                f"{title}: comfort vs suspension travel")
         figures.append(("Comfort vs suspension travel", png, front_t))
 
@@ -138,6 +144,9 @@ def write_report(study_path, results_path, out_dir):
         "</head><body>",
         f"<h1>{html.escape(title)}</h1>",
         f"<p>Study <code>{html.escape(name)}</code>: {table.num_rows} runs "
+        f"(axes: comfort = <code>{html.escape(report['comfort'])}</code>; road holding = mean of "
+        f"<code>{html.escape(', '.join(holding))}</code>"
+        + (f"; travel = mean of <code>{html.escape(', '.join(travel))}</code>" if travel else "") + "), "
         f"({sum(failed.values())} failed{': ' + ', '.join(f'{k} {v}' for k, v in failed.items()) if failed else ''}). "
         "Each point is the mean over its road seeds. Lower is better on every axis; circled points form the "
         "Pareto front of all points in that plane.</p>",

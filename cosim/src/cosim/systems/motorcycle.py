@@ -252,6 +252,11 @@ def run_all(run, names=None, fmu_dir=runs.DIST, log=sys.stderr):
     """name -> record array for every shipped variant (or `names`), one stderr line per run."""
     variants = systems(fmu_dir)
     out = {}
+    pool = getattr(run, "pool", None)  # cosim.sweep.SystemPool: all at once on its cluster
+    if pool is not None:
+        chosen = list(names or variants)
+        done = pool.map([(variants[n], record(variants[n]), None, True) for n in chosen], label="motorcycle")
+        return {n: result for n, (_, result, _) in zip(chosen, done)}
     for name in names or variants:
         started = time.time()
         system = variants[name]

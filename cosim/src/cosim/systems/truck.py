@@ -562,15 +562,51 @@ def device_claims(get, device, speeds=SPEEDS):
     return claims
 
 
+def reference_cases():
+    """Every case `reference` asks for, so that a parallel runner starts them all at once (a
+    case missing here still runs, one at a time, and `_Runner.serial` counts it)."""
+    cases = []
+    for road in RANDOM_ROADS:
+        for v in SPEEDS:
+            cases.append(Case("passive", road, v))
+            cases += [Case("hb", road, v, b_r=b) for b in CANCELLATIONS]
+            for d in REFERENCE_DEVICES:
+                cases += [Case("mr0", road, v, device=d), Case("hb", road, v, device=d), Case("hb", road, v, noise=True, device=d)]
+                cases += [Case("hb", road, v, tau=t, device=d) for t in TAUS]
+    for road in ("bump", "pothole"):
+        cases.append(Case("passive", road, IMPULSE_SPEED))
+        for d in REFERENCE_DEVICES:
+            cases += [Case("hb", road, IMPULSE_SPEED, device=d), Case("hb", road, IMPULSE_SPEED, b_2=B_ROAD[0], b_3=B_ROAD[1], device=d)]
+    cases += [Case("passive", "sine", SINE_SPEED), Case("hb", "sine", SINE_SPEED)]
+    return list(dict.fromkeys(cases))
+
+
 class _Runner:
     """Runs cases once, keeps their metrics (and the full record of the few it plots)."""
 
     def __init__(self, run, fmu_dir, out, keep, log=sys.stderr):
         self.run, self.fmu_dir, self.out, self.keep, self.log = run, fmu_dir, out, set(keep), log
         self.metrics, self.results, self.wall = {}, {}, {}
+        self.serial = 0  # cases run one at a time, outside `prefetch`
+
+    def prefetch(self, cases):
+        """Run every case not run yet at once where `run` has a pool (cosim.sweep.SystemPool):
+        the metrics are computed on the workers, only the kept records come back."""
+        pool = getattr(self.run, "pool", None)
+        todo = [c for c in dict.fromkeys(cases) if c not in self.metrics]
+        if pool is None or not todo:
+            return
+        systems = [build(self.fmu_dir, c) for c in todo]
+        jobs = [(s, record(s), f"{__name__}:metrics", c in self.keep) for c, s in zip(todo, systems)]
+        for case, (m, r, wall) in zip(todo, pool.map(jobs, label="truck")):
+            self.metrics[case], self.wall[case] = m, wall
+            if r is not None:
+                self.results[case] = r
+                runs.write_csv(r, self.out / f"{case.name}.csv")
 
     def __call__(self, case):
         if case not in self.metrics:
+            self.serial += 1
             started = time.time()
             system = build(self.fmu_dir, case)
             r = self.run(system, record=record(system))
@@ -685,6 +721,7 @@ def reference(run, out, fmu_dir=runs.DIST):
     keep = [Case("passive", "sine", SINE_SPEED), Case("hb", "sine", SINE_SPEED)] + impulse
     keep += [Case(d, road, 15.0) for road in RANDOM_ROADS for d in ("passive", "mr0", "hb")]
     get = _Runner(run, fmu_dir, out, keep)
+    get.prefetch(reference_cases() + keep)
     lines = []
     w = lines.append
 
@@ -848,5 +885,6 @@ def reference(run, out, fmu_dir=runs.DIST):
             f.write(f"{case.name},{get.wall[case]:.3f}," + ",".join(repr(m[k]) if k in m else "" for k in keys) + "\n")
     total = sum(get.wall.values())
     w("")
-    w(f"{len(get.metrics)} runs, {total:.0f} s of FMPy wall time (per run: truck_metrics.csv).")
+    w(f"{len(get.metrics)} runs, {total:.0f} s of FMPy wall time (per run: truck_metrics.csv)"
+      + (f"; {get.serial} outside reference_cases(), one at a time." if getattr(run, "pool", None) else "."))
     return "\n".join(lines)
