@@ -266,3 +266,22 @@ def test_the_tradeoff_report_renders_every_figure_in_chromium(ssp_dir, client, t
     assert rendered, "the page did not finish loading in chromium"
     assert rendered.group(1) == rendered.group(2) == "2", f"figures rendered: {rendered.group(0)}"
     assert "Pareto front" in dom and "SkyhookContinuous" in dom
+
+
+def test_reference_runs_on_the_pool_give_the_serial_metrics(client, dist, tmp_path):
+    """The main job's path: a reference module's cases on the cluster (metrics computed on the
+    workers, kept records shipped back) equal the same cases run one at a time."""
+    from cosim import runs
+    from cosim.systems import truck
+
+    cases = [truck.Case("passive", "bump", truck.IMPULSE_SPEED), truck.Case("hb", "bump", truck.IMPULSE_SPEED)]
+    run = runs.fmpy_runner(dist)
+    run.pool = sweep.SystemPool(client, dist, progress=False)
+    pooled = truck._Runner(run, dist, tmp_path / "pool", keep=cases[:1], log=None)
+    pooled.prefetch(cases)
+    assert pooled.serial == 0 and set(pooled.metrics) == set(cases)
+    serial = truck._Runner(runs.fmpy_runner(dist), dist, tmp_path / "serial", keep=cases[:1], log=None)
+    for case in cases:
+        assert repr(sorted(pooled.metrics[case].items())) == repr(sorted(serial(case).items())), case.name
+    assert set(pooled.results) == {cases[0]}
+    assert (tmp_path / "pool" / f"{cases[0].name}.csv").read_bytes() == (tmp_path / "serial" / f"{cases[0].name}.csv").read_bytes()
