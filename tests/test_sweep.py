@@ -102,6 +102,10 @@ def test_bad_study_files_are_refused_with_the_key_named(ssp_dir, tmp_path):
         study.expand({**base, "design": "sobol", "parameters": {"damper.c_bound": [1.0]}}, tmp_path, DIST)
     with pytest.raises(study.StudyError, match="no component 'dampr'"):
         study.expand({**base, "parameters": {"dampr.c_bound": [1.0]}}, tmp_path, DIST)
+    with pytest.raises(study.StudyError, match="ViscousDamper.fmu has no variable 'c_bnd'"):
+        study.expand({**base, "parameters": {"damper.c_bnd": [1.0]}}, tmp_path, DIST)
+    with pytest.raises(study.StudyError, match="'front.f_tyre_rms' of QuarterCar.fmu is an output"):
+        study.expand({**base, "parameters": {"plant.front.f_tyre_rms": [1.0]}}, tmp_path, DIST)
     with pytest.raises(study.StudyError, match="unknown statistic 'median'"):
         study.expand({**base, "metrics": ["median(plant.body.a)"]}, tmp_path, DIST)
     with pytest.raises(study.StudyError, match="zip design needs lists of one length"):
@@ -285,3 +289,19 @@ def test_reference_runs_on_the_pool_give_the_serial_metrics(client, dist, tmp_pa
         assert repr(sorted(pooled.metrics[case].items())) == repr(sorted(serial(case).items())), case.name
     assert set(pooled.results) == {cases[0]}
     assert (tmp_path / "pool" / f"{cases[0].name}.csv").read_bytes() == (tmp_path / "serial" / f"{cases[0].name}.csv").read_bytes()
+
+
+def test_the_same_study_runs_on_an_existing_cluster_by_its_address(ssp_dir, client, tmp_path, monkeypatch):
+    """`cosim sweep --scheduler ADDRESS` / DASK_SCHEDULER_ADDRESS: no LocalCluster of its own."""
+    name, runs = _study(ssp_dir, "remote", seeds=1, values=(1000.0, 2000.0))
+    path = ssp_dir / "remote.toml"
+    monkeypatch.setenv("DASK_SCHEDULER_ADDRESS", client.scheduler.address)
+    _, out, table, stats = sweep.run_file(path, DIST, out=tmp_path / "remote.parquet", progress=False)
+    assert stats["ran"] == 2 and stats["failed"] == 0
+    workers = set(client.run(os.getpid).values())
+    assert {int(r["worker"].rsplit(":", 1)[1]) for r in table.to_pylist()} <= workers, "ran on the existing cluster's workers"
+    monkeypatch.delenv("DASK_SCHEDULER_ADDRESS")
+    _study(ssp_dir, "remote", seeds=1, values=(1000.0, 2000.0, 3000.0))  # one run more
+    _, out, table, stats = sweep.run_file(path, DIST, out=tmp_path / "remote.parquet", scheduler=client.scheduler.address, progress=False)
+    assert stats["ran"] == 1 and stats["skipped"] == 2
+    assert {int(r["worker"].rsplit(":", 1)[1]) for r in table.to_pylist()} <= workers

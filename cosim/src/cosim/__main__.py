@@ -97,11 +97,14 @@ def cmd_ssp(args):
 
 
 def cmd_sweep(args):
-    from . import sweep
+    from . import study, sweep
 
     try:
         name, out, table, stats = sweep.run_file(args.study, pathlib.Path(args.dist), out=args.out, scheduler=args.scheduler,
                                                  workers=args.workers, progress=not args.quiet)
+    except study.StudyError as e:
+        print(f"cosim sweep: {e}", file=sys.stderr)
+        return 2
     except KeyboardInterrupt:
         print("interrupted: the finished runs are kept; the same command runs only the missing ones", file=sys.stderr)
         return 130

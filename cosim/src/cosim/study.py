@@ -241,6 +241,40 @@ def _seeds(spec, where):
     return list(targets), values
 
 
+def _settable(fmu_bytes):
+    """name -> causality of the variables of an FMU (its modelDescription.xml)."""
+    import io
+    import xml.etree.ElementTree as ET
+    import zipfile
+
+    with zipfile.ZipFile(io.BytesIO(fmu_bytes)) as z:
+        root = ET.fromstring(z.read("modelDescription.xml"))
+    return {v.get("name"): v.get("causality", "local") for v in root.iter("ScalarVariable")}
+
+
+def _check_parameters(parameters, ssp_path, component_fmus, swaps, where, _cache={}):
+    """Every parameter names a variable its FMU has and lets a master set (before the run,
+    so a typo is one clear error, not a study of failed rows)."""
+    import zipfile
+
+    for name in parameters:
+        comp, variable = name.split(".", 1)
+        source = swaps.get(comp) or f"{ssp_path}!{component_fmus[comp]}"
+        if source not in _cache:
+            if comp in swaps:
+                data = pathlib.Path(swaps[comp]).read_bytes()
+            else:
+                with zipfile.ZipFile(ssp_path) as z:
+                    data = z.read(f"resources/{component_fmus[comp]}")
+            _cache[source] = _settable(data)
+        causality = _cache[source].get(variable)
+        fmu = pathlib.Path(swaps[comp]).name if comp in swaps else component_fmus[comp]
+        if causality is None:
+            raise StudyError(f"{where}: parameter {name!r}: {fmu} has no variable {variable!r}")
+        if causality not in ("parameter", "input"):
+            raise StudyError(f"{where}: parameter {name!r}: {variable!r} of {fmu} is an {causality}, not a parameter")
+
+
 def _find_file(name, kind, study_dir, dist):
     for base in (study_dir, dist):
         p = (pathlib.Path(base) / name).resolve()
@@ -315,6 +349,7 @@ def expand(doc, study_dir, dist, default_name="study"):
                 for p in parameters:
                     if p.split(".", 1)[0] not in component_fmus:
                         raise StudyError(f"{where}: parameter {p!r}: {ssp_path.name} has no component {p.split('.', 1)[0]!r}")
+                _check_parameters(parameters, ssp_path, component_fmus, swaps, where)
                 run = Run(
                     study=name, series=label, ssp=str(ssp_path), fmus=swaps, parameters=parameters,
                     design={k: _plain(v) for k, v in point.items()}, seed=seed, stop_time=stop,

@@ -143,11 +143,11 @@ def write_report(study_path, results_path, out_dir):
         "td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}th{background:#eee}img{max-width:100%}</style>",
         "</head><body>",
         f"<h1>{html.escape(title)}</h1>",
-        f"<p>Study <code>{html.escape(name)}</code>: {table.num_rows} runs "
-        f"(axes: comfort = <code>{html.escape(report['comfort'])}</code>; road holding = mean of "
+        f"<p>Study <code>{html.escape(name)}</code>: {table.num_rows} runs, {sum(failed.values())} failed"
+        + (" (" + ", ".join(f"{html.escape(k)} {v}" for k, v in failed.items()) + ")" if failed else "")
+        + f". Axes: comfort = <code>{html.escape(report['comfort'])}</code>; road holding = mean of "
         f"<code>{html.escape(', '.join(holding))}</code>"
-        + (f"; travel = mean of <code>{html.escape(', '.join(travel))}</code>" if travel else "") + "), "
-        f"({sum(failed.values())} failed{': ' + ', '.join(f'{k} {v}' for k, v in failed.items()) if failed else ''}). "
+        + (f"; travel = mean of <code>{html.escape(', '.join(travel))}</code>" if travel else "") + ". "
         "Each point is the mean over its road seeds. Lower is better on every axis; circled points form the "
         "Pareto front of all points in that plane.</p>",
     ]
