@@ -27,6 +27,9 @@ Choices (see truck.md for the reasoning):
   the plant's benchmark values / 0.15), so b_2 = b_3 = 0.2 give Table 7.4's damping rates.
 - MR damper sized for the truck: the current-dependent coefficients of the MRDamper's
   assumed 2000-kg-car-sized law times ``MR_SCALE`` (6); the 0 A coefficients unchanged.
+- Issue 15: ``Case(device=...)`` swaps only the damper .fmu under the same HybridBalance:
+  the IdealVariableDamper at the MR damper's level ("ideal", ships), and two probes for the
+  reference ("ideal_wide", "mr_x3"); see DEVICES and truck.md.
 """
 
 from __future__ import annotations
@@ -208,7 +211,7 @@ class Case:
                 label += "_noise"
         elif self.damper == "mr0":
             # the device's fail-safe floor: 0 A for the MR damper, c held at c_min otherwise
-            label = "mr0A" if self.device == "mr" else f"{self.device}_cmin"
+            label = "mr0A" if self.device == "mr" else f"{self.device}_{'0A' if self.device.startswith('mr') else 'cmin'}"
         else:
             label = "passive"
         speed = f"{self.speed:g}".replace(".", "p")
@@ -282,7 +285,7 @@ def build(fmu_dir, case: Case) -> ssp.System:
             conns.append(ssp.Connection(f"{ctrl}.force_demand", f"{damp}.force_demand"))
     damper_text = {
         "passive": "passive viscous benchmark dampers (bilinear, damping ratio 0.15 bound / 0.35 rebound)",
-        "mr0": "passive MR dampers at 0 A (fail-safe)" if case.device == "mr" else "ideal variable dampers held at c_min",
+        "mr0": "passive MR dampers at 0 A (fail-safe)" if case.device.startswith("mr") else "ideal variable dampers held at c_min",
         "hb": f"{'ideal variable dampers' if case.device.startswith('ideal') else 'MR dampers'} (tau {case.tau * 1000:g} ms) under hybrid balance, {case.b_r * 100:g} % cancellation, "
         f"b_2 {case.b[0]:g}, b_3 {case.b[1]:g}" + (", measurement noise" if case.noise else ""),
     }[case.damper]
@@ -358,13 +361,21 @@ def record(system):
     for corner in CORNERS:
         if names.get(f"damper_{corner}") == "MRDamper.fmu":
             out.append(f"damper_{corner}.current")
+            if names.get(f"ctrl_{corner}") is not None:
+                out.append(f"damper_{corner}.current_command")
         if names.get(f"damper_{corner}") == "IdealVariableDamper.fmu":
-            out.append(f"damper_{corner}.damping")
-        if names.get(f"ctrl_{corner}") is not None:
-            out.append(f"damper_{corner}.demand_unrealized")
+            out += [f"damper_{corner}.damping", f"damper_{corner}.damping_command", f"damper_{corner}.c_min"]
         if names.get(f"ctrl_{corner}") == "HybridBalance.fmu":
             out += [f"ctrl_{corner}.{p}" for p in CONTROLLER_PARAMETERS]
     return out
+
+
+def record_realization(system):
+    """The dampers' Boolean `demand_unrealized` flags of the controlled corners, for the
+    realization metrics (issue 15). Separate from `record` because libcosim's observer
+    records Reals only; our FMPy master records Booleans as 0/1."""
+    names = {c.name for c in system.components}
+    return [f"damper_{corner}.demand_unrealized" for corner in CORNERS if f"ctrl_{corner}" in names]
 
 
 def _splitmix64(z):
@@ -469,6 +480,13 @@ def metrics(result):
             demand = np.abs(np.asarray(result[f"ctrl_{corner}.force_demand"])[window])
             force = np.abs(np.asarray(result[f"damper_{corner}.force"])[window])
             m[f"{corner}.force_ratio"] = float(np.mean(force) / np.mean(demand))
+            # ... and of those, at the device's floor (0 A / c_min: it cannot go softer)
+            unrealized = np.asarray(result[f"damper_{corner}.demand_unrealized"])[window] > 0.5
+            for command, floor in ((f"damper_{corner}.current_command", 0.0), (f"damper_{corner}.damping_command", f"damper_{corner}.c_min")):
+                if command in names:
+                    x = np.asarray(result[command])[window]
+                    floor = floor if isinstance(floor, float) else float(result[floor][0])
+                    m[f"{corner}.unrealized_floor"] = float(np.mean(unrealized & (x <= floor * (1.0 + 1e-12))))
         if f"ctrl_{corner}.force_demand" in names and f"ctrl_{corner}.c_crit" in names:
             n = switches(result, corner)
             if n is not None:
@@ -609,7 +627,7 @@ class _Runner:
             self.serial += 1
             started = time.time()
             system = build(self.fmu_dir, case)
-            r = self.run(system, record=record(system))
+            r = self.run(system, record=record(system) + record_realization(system))
             self.wall[case] = time.time() - started
             self.metrics[case] = metrics(r)
             if case in self.keep:
@@ -686,6 +704,8 @@ def _plot_devices(get, path):
                 mean = ratio.mean(axis=1)
                 ax.errorbar(taus_ms, mean, yerr=[mean - ratio.min(axis=1), ratio.max(axis=1) - mean], fmt=styles[d], lw=1, ms=3,
                             capsize=2, label=d)
+            if key.startswith("trailer"):
+                ax.set_yscale("log")  # the wide device's lock-up reaches x47
             ax.set_title(f"{road}: {label} / (tau 5 ms)", fontsize=8)
             ax.grid(True, lw=0.3)
             ax.tick_params(labelsize=7)
@@ -806,7 +826,8 @@ def reference(run, out, fmu_dir=runs.DIST):
     w("")
     w("Damper swapped under the same hybrid balance (issue 15): " + "; ".join(f"{d}: {DEVICE_TEXT[d]}" for d in REFERENCE_DEVICES))
     w("per tau: RMS | max |dynamic tyre force| [kN], drive ; trailer, then the fraction of communication points whose")
-    w("demand is out of the device's reach (demand_unrealized) and mean|force| / mean|demand|, drive/trailer")
+    w("demand is out of the device's reach (demand_unrealized; in brackets: with the command at the device's floor, 0 A or")
+    w("c_min, i.e. it cannot go softer; the rest is at its ceiling) and mean|force| / mean|demand|, drive/trailer")
     for road in RANDOM_ROADS:
         for d in REFERENCE_DEVICES:
             w(f"  {road} {d}:")
@@ -815,13 +836,14 @@ def reference(run, out, fmu_dir=runs.DIST):
                 for tau in TAUS:
                     m = get(Case("hb", road, v, tau=tau, device=d))
                     cells.append(f"{m['drive.rms'] / 1e3:5.2f}|{m['drive.max'] / 1e3:5.1f} ; {m['trailer.rms'] / 1e3:5.2f}|{m['trailer.max'] / 1e3:5.1f}"
-                                 f" u {m['drive.unrealized']:.2f}/{m['trailer.unrealized']:.2f} F/D {m['drive.force_ratio']:.2f}/{m['trailer.force_ratio']:.2f}")
+                                 f" u {m['drive.unrealized']:.2f}/{m['trailer.unrealized']:.2f} (floor {m['drive.unrealized_floor']:.2f}/{m['trailer.unrealized_floor']:.2f})"
+                                 f" F/D {m['drive.force_ratio']:.2f}/{m['trailer.force_ratio']:.2f}")
                 w(f"    {v:4.0f} " + " | ".join(f"{format(t * 1e3, 'g')} ms {c}" for t, c in zip(TAUS, cells)))
     w("")
     w("tau 20 ms / 5 ms per device (min..max over 5-25 m/s; issue 15's monolithic ideal model: drive/trailer RMS")
     w("x1.12-1.15 / x1.67-1.73, max x1.05-1.27 / x1.48-1.79):")
     w(f"  {'device':10s} {'road':6s} | {'drive RMS':>13s} {'drive max':>13s} | {'trailer RMS':>13s} {'trailer max':>13s} | "
-      f"{'unrealized d/t (5 ms)':>21s} | {'F/D d/t 5 ms':>12s} {'20 ms':>9s}")
+      f"{'unrealized d/t (5 ms)':>21s} {'at floor':>9s} | {'F/D d/t 5 ms':>12s} {'20 ms':>9s}")
     for d in REFERENCE_DEVICES:
         for road in RANDOM_ROADS:
             r = tau_ratios(get, road, SPEEDS, d)
@@ -836,7 +858,8 @@ def reference(run, out, fmu_dir=runs.DIST):
                 return np.mean([q[key] for q in ms])
 
             w(f"  {d:10s} {road:6s} | {span('drive.rms'):>13s} {span('drive.max'):>13s} | {span('trailer.rms'):>13s} {span('trailer.max'):>13s} | "
-              f"{mean(fast, 'drive.unrealized'):10.2f}/{mean(fast, 'trailer.unrealized'):.2f}      | "
+              f"{mean(fast, 'drive.unrealized'):10.2f}/{mean(fast, 'trailer.unrealized'):.2f}      "
+              f"{mean(fast, 'drive.unrealized_floor'):4.2f}/{mean(fast, 'trailer.unrealized_floor'):.2f} | "
               f"{mean(fast, 'drive.force_ratio'):7.2f}/{mean(fast, 'trailer.force_ratio'):.2f} {mean(slow, 'drive.force_ratio'):4.2f}/{mean(slow, 'trailer.force_ratio'):.2f}")
 
     # --- claims
