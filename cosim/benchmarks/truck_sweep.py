@@ -35,7 +35,7 @@ def main(argv=None):
 
     cases = [c for c in truck.reference_cases() if c.device == "mr"][: args.runs]
     systems = [truck.build(args.dist, c) for c in cases]
-    jobs = [(s, truck.record(s), "cosim.systems.truck:metrics", False) for s in systems]
+    jobs = [(s, truck.record(s) + truck.record_realization(s), "cosim.systems.truck:metrics", False) for s in systems]
     n = len(jobs)
     print(f"{n} truck runs, {os.cpu_count()} cores, {args.workers} workers; load average {os.getloadavg()[0]:.2f}", flush=True)
 

@@ -615,7 +615,7 @@ class _Runner:
         if pool is None or not todo:
             return
         systems = [build(self.fmu_dir, c) for c in todo]
-        jobs = [(s, record(s), f"{__name__}:metrics", c in self.keep) for c, s in zip(todo, systems)]
+        jobs = [(s, record(s) + record_realization(s), f"{__name__}:metrics", c in self.keep) for c, s in zip(todo, systems)]
         for case, (m, r, wall) in zip(todo, pool.map(jobs, label="truck")):
             self.metrics[case], self.wall[case] = m, wall
             if r is not None:
