@@ -38,7 +38,7 @@ def without_road_profile_row(path, text):
 
 def product_texts():
     """Every text file of the product, and every text member of the shipped archives."""
-    patterns = ["README.md", "*/README.md", "tests/cosim/**/*.py", "tests/cosim/**/*.md",
+    patterns = ["README.md", "*/README.md", "cosim/src/cosim/**/*.py", "cosim/src/cosim/**/*.md", "cosim/studies/*.toml", "cosim/benchmarks/*.py",
                 "fmu-*/src/**/*.rs", "fmu-*/examples/*.rs", "fmu-*/tests/*.rs", "fmi-cs/src/*.rs",
                 "modelDescription/src/*.rs", "packaging/src/*.rs", "scripts/*.sh", "tests/*.py",
                 "dist/*.md", "dist/*.ssp"]

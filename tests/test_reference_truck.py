@@ -1,5 +1,5 @@
 """[Guglielmino 2008] §7.6 (MR truck, hybrid balance) claims, issue 6 items 5-10, on the Truck
-reference system (tests/cosim/systems/truck.py) run by our FMPy master.
+reference system (cosim/src/cosim/systems/truck.py) run by our FMPy master.
 
 Each run happens once (module cache). Grid: smooth highway and gravel at 5, 15, 25 m/s,
 12 s of metrics after the trailer axle has passed the road's fade-in (the reference table
