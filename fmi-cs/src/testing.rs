@@ -1051,3 +1051,111 @@ pub fn report_c_abi_cost<M: Model>(lib: &Library) -> f64 {
     );
     ns
 }
+
+/// Value references of the Real inputs of a model.
+pub fn real_inputs<M: Model>() -> Vec<u32> {
+    M::VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, v)| v.causality == Causality::Input && matches!(v.access, Access::Real(..)))
+        .map(|(i, _)| i as u32)
+        .collect()
+}
+
+/// Cost [ns per call] of `figure` and of `bound`, measured in the same run: rounds of
+/// `calls` calls of each, interleaved, the least disturbed (fastest) round of each kept.
+/// The machine is shared and its speed drifts; interleaving makes the RATIO meaningful
+/// even when the absolute figures move by ±30 %.
+pub fn cost_beside_bound(
+    mut figure: impl FnMut(),
+    mut bound: impl FnMut(),
+    calls: usize,
+    rounds: usize,
+) -> (f64, f64) {
+    let time = |f: &mut dyn FnMut()| {
+        let started = std::time::Instant::now();
+        for _ in 0..calls {
+            f();
+        }
+        started.elapsed().as_nanos() as f64 / calls as f64
+    };
+    for _ in 0..calls / 10 + 1 {
+        figure();
+        bound();
+    }
+    let (mut best_figure, mut best_bound) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..rounds {
+        best_figure = best_figure.min(time(&mut figure));
+        best_bound = best_bound.min(time(&mut bound));
+    }
+    (best_figure, best_bound)
+}
+
+/// One co-simulation exchange of an instance through the C ABI, as a fast master does it:
+/// `fmi2SetReal` of `inputs` (values from `input(k, t)`), `fmi2DoStep(t, h)`, `fmi2GetReal`
+/// of `outputs`; advances `t`. Panics on any status but OK.
+pub struct Exchange<'a> {
+    pub inst: &'a Instance<'a>,
+    pub inputs: Vec<u32>,
+    pub outputs: Vec<u32>,
+    pub input: fn(usize, f64) -> f64,
+    pub h: f64,
+    pub t: f64,
+    values_in: Vec<f64>,
+    values_out: Vec<f64>,
+}
+
+impl<'a> Exchange<'a> {
+    pub fn new(
+        inst: &'a Instance<'a>,
+        inputs: Vec<u32>,
+        outputs: Vec<u32>,
+        input: fn(usize, f64) -> f64,
+        h: f64,
+    ) -> Self {
+        let (ni, no) = (inputs.len(), outputs.len());
+        Exchange {
+            inst,
+            inputs,
+            outputs,
+            input,
+            h,
+            t: 0.0,
+            values_in: vec![0.0; ni],
+            values_out: vec![0.0; no],
+        }
+    }
+
+    pub fn step(&mut self) {
+        for (k, v) in self.values_in.iter_mut().enumerate() {
+            *v = (self.input)(k, self.t);
+        }
+        // SAFETY: live instance; buffers sized to the value-reference lists.
+        unsafe {
+            if !self.inputs.is_empty() {
+                let s = (self.inst.lib.set_real)(
+                    self.inst.c,
+                    self.inputs.as_ptr(),
+                    self.inputs.len(),
+                    self.values_in.as_ptr(),
+                );
+                assert_eq!(s, fmi2OK, "fmi2SetReal");
+            }
+            let s = (self.inst.lib.do_step)(self.inst.c, self.t, self.h, fmi2True);
+            assert_eq!(s, fmi2OK, "fmi2DoStep at t = {}", self.t);
+            let s = (self.inst.lib.get_real)(
+                self.inst.c,
+                self.outputs.as_ptr(),
+                self.outputs.len(),
+                self.values_out.as_mut_ptr(),
+            );
+            assert_eq!(s, fmi2OK, "fmi2GetReal");
+        }
+        self.t += self.h;
+    }
+
+    /// The last outputs read.
+    pub fn outputs(&self) -> &[f64] {
+        &self.values_out
+    }
+}

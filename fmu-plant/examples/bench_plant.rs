@@ -1,135 +1,109 @@
-//! `do_step` cost per vehicle at a 1 ms communication step (default internal sub-step
-//! 0.1 ms, i.e. 10 RK4 sub-steps with metrics), plain Rust call.
-//! Best of 10 rounds of 20 000 steps each (the machine is shared).
-//! Run: `cargo run --release -p fmu-plant --example bench_plant`.
+//! Cost of one co-simulation exchange of each vehicle FMU through its C ABI, beside the
+//! least a model of its size can cost, both measured in the same run:
+//!
+//! - figure: `fmi2SetReal` (every Real input) + `fmi2DoStep` (1 ms, default 0.1 ms RK4
+//!   sub-steps, the online metrics included) + `fmi2GetReal` (every Real output);
+//! - bound: a DENSE linear RK4 of the same state size (2 × DOFs) and the same number of
+//!   sub-steps on nalgebra `SMatrix` (`ẋ = A x + b`, A from the vehicle's own M, K, C), no
+//!   FMI calls, no outputs, no metrics.
+//!
+//! The machine is shared: the two are timed in interleaved rounds and the fastest round of
+//! each is kept, so the ratio holds even when the absolute numbers drift.
+//! Run (briefly, niced): `nice cargo run --release -p fmu-plant --example bench_plant`.
 
+use fmi_cs::testing::{built_library, cost_beside_bound, real_inputs, real_outputs};
+use fmi_cs::testing::{Exchange, Instance, Library};
 use fmi_cs::Model;
+use fmu_plant::mech::Mech;
 use fmu_plant::{FullCar, HalfCar, HalfTruck, Motorcycle, QuarterCar, Seat};
+use nalgebra::{SMatrix, SVector};
 use std::hint::black_box;
-use std::time::Instant;
 
-fn bench<M: Model>(mut m: M, drive: fn(&mut M, f64), dt_max: Option<fn(&mut M)>) -> f64 {
-    if let Some(f) = dt_max {
-        f(&mut m);
-    }
-    m.initialize(0.0).unwrap();
-    let h = 1e-3;
-    let n = 20_000;
-    for k in 0..2000 {
-        drive(&mut m, k as f64 * h);
-        m.do_step(k as f64 * h, h).unwrap();
-    }
-    // The machine is shared: report the best of several rounds (least disturbed).
-    let mut best = f64::INFINITY;
-    let mut k = 2000;
-    for _round in 0..10 {
-        let t0 = Instant::now();
-        for _ in 0..n {
-            let t = k as f64 * h;
-            drive(&mut m, t);
-            m.do_step(black_box(t), h).unwrap();
-            k += 1;
-        }
-        best = best.min(t0.elapsed().as_nanos() as f64 / n as f64);
-    }
-    black_box(&m);
-    best
+const H: f64 = 1e-3;
+
+/// Dense `ẋ = A x + b` with `A = [[0, I], [−M⁻¹K, −M⁻¹C]]` of the vehicle (N = 2 × DOFs).
+struct DenseRk4<const N: usize> {
+    a: SMatrix<f64, N, N>,
+    b: SVector<f64, N>,
+    x: SVector<f64, N>,
+    substeps: usize,
 }
 
-fn z(t: f64) -> f64 {
-    0.01 * (2.0 * std::f64::consts::PI * 1.5 * t).sin()
+impl<const N: usize> DenseRk4<N> {
+    fn of(mech: &Mech, substeps: usize) -> Self {
+        let n = N / 2;
+        assert_eq!(n, mech.n);
+        let (k, c) = (mech.stiffness(), mech.damping());
+        let mut a = SMatrix::<f64, N, N>::zeros();
+        for i in 0..n {
+            a[(i, n + i)] = 1.0;
+            for j in 0..n {
+                a[(n + i, j)] = -k[i][j] / mech.mass[i];
+                a[(n + i, n + j)] = -c[i][j] / mech.mass[i];
+            }
+        }
+        let b = SVector::<f64, N>::from_fn(|i, _| if i >= n { 1e-3 } else { 0.0 });
+        DenseRk4 {
+            a,
+            b,
+            x: SVector::zeros(),
+            substeps,
+        }
+    }
+
+    fn step(&mut self) {
+        let hs = H / self.substeps as f64;
+        let (a, b) = (&self.a, &self.b);
+        let f = |x: &SVector<f64, N>| a * x + b;
+        let mut x = self.x;
+        for _ in 0..self.substeps {
+            let k1 = f(&x);
+            let k2 = f(&(x + k1 * (0.5 * hs)));
+            let k3 = f(&(x + k2 * (0.5 * hs)));
+            let k4 = f(&(x + k3 * hs));
+            x += (k1 + (k2 + k3) * 2.0 + k4) * (hs / 6.0);
+        }
+        self.x = black_box(x);
+    }
+}
+
+/// Every Real input gets a slow small sine (the cost does not depend on the values).
+fn input(k: usize, t: f64) -> f64 {
+    1e-3 * (std::f64::consts::TAU * 1.5 * t + k as f64).sin()
+}
+
+fn row<M: Model, const N: usize>(lib: &Library, mech: &Mech, substeps: usize) {
+    let inst = Instance::new(lib, &fmi_cs::model_description::guid::<M>());
+    inst.initialize();
+    let (inputs, outputs) = (real_inputs::<M>(), real_outputs::<M>());
+    let (ni, no) = (inputs.len(), outputs.len());
+    let mut ex = Exchange::new(&inst, inputs, outputs, input, H);
+    let mut dense = DenseRk4::<N>::of(mech, substeps);
+    let (figure, bound) = cost_beside_bound(|| ex.step(), || dense.step(), 20_000, 5);
+    println!(
+        "| {:<10} | {:>2} | {ni:>2} in, {no:>2} out | {substeps:>2} | {figure:>7.0} | {bound:>7.0} | {:>5.2} |",
+        M::MODEL_IDENTIFIER,
+        N,
+        figure / bound
+    );
 }
 
 fn main() {
-    let rows: [(&str, f64, f64); 6] = [
-        (
-            "QuarterCar",
-            bench(
-                QuarterCar::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                None,
-            ),
-            bench(
-                QuarterCar::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                Some(|m| m.plant.dt_max = 1e-3),
-            ),
-        ),
-        (
-            "HalfCar",
-            bench(
-                HalfCar::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                None,
-            ),
-            bench(
-                HalfCar::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                Some(|m| m.plant.dt_max = 1e-3),
-            ),
-        ),
-        (
-            "Motorcycle",
-            bench(
-                Motorcycle::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                None,
-            ),
-            bench(
-                Motorcycle::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                Some(|m| m.plant.dt_max = 1e-3),
-            ),
-        ),
-        (
-            "FullCar",
-            bench(
-                FullCar::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                None,
-            ),
-            bench(
-                FullCar::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                Some(|m| m.plant.dt_max = 1e-3),
-            ),
-        ),
-        (
-            "HalfTruck",
-            bench(
-                HalfTruck::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                None,
-            ),
-            bench(
-                HalfTruck::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                Some(|m| m.plant.dt_max = 1e-3),
-            ),
-        ),
-        (
-            "Seat",
-            bench(Seat::default(), |m, t| m.plant.inp.z_road[0] = z(t), None),
-            bench(
-                Seat::default(),
-                |m, t| m.plant.inp.z_road[0] = z(t),
-                Some(|m| m.plant.dt_max = 1e-3),
-            ),
-        ),
-    ];
-    println!("| FMU | ns per 1 ms do_step (dt_max 0.1 ms, 10 sub-steps) | ns (dt_max 1 ms, 1 sub-step) |");
-    println!("|---|---|---|");
-    for (name, a, b) in rows {
-        println!("| {name} | {a:.0} | {b:.0} |");
-    }
-
-    use fmi_cs::testing::{built_library, report_c_abi_cost, Library};
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_plant")) };
-    report_c_abi_cost::<QuarterCar>(&lib);
-    report_c_abi_cost::<HalfCar>(&lib);
-    report_c_abi_cost::<Motorcycle>(&lib);
-    report_c_abi_cost::<FullCar>(&lib);
-    report_c_abi_cost::<HalfTruck>(&lib);
-    report_c_abi_cost::<Seat>(&lib);
+    println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio |");
+    println!("|---|---|---|---|---|---|---|");
+    let subs = |p: &fmu_plant::plant::Plant| p.substeps(H);
+    let m = QuarterCar::default();
+    row::<QuarterCar, 4>(&lib, &m.plant.mech, subs(&m.plant));
+    let m = HalfCar::default();
+    row::<HalfCar, 8>(&lib, &m.plant.mech, subs(&m.plant));
+    let m = Motorcycle::default();
+    row::<Motorcycle, 8>(&lib, &m.plant.mech, subs(&m.plant));
+    let m = FullCar::default();
+    row::<FullCar, 14>(&lib, &m.plant.mech, subs(&m.plant));
+    let m = HalfTruck::default();
+    row::<HalfTruck, 14>(&lib, &m.plant.mech, subs(&m.plant));
+    let m = Seat::default();
+    row::<Seat, 6>(&lib, &m.plant.mech, subs(&m.plant));
 }

@@ -143,6 +143,31 @@ pub struct Mech {
     /// Static equilibrium positions (absolute, from the unloaded springs), set by
     /// [`Mech::solve_static`].
     pub q_static: [f64; NMAX],
+    /// Which DOFs each element's upper / lower point involves (bit i = DOF i), set by
+    /// [`Mech::push`]: a point touches 1–3 of the up to 7 DOFs, so the force loop visits
+    /// only those (the sums run in the same order as the dense ones and skip only exact
+    /// zero terms, so the result is bit-identical).
+    upper_dofs: [u8; EMAX],
+    lower_dofs: [u8; EMAX],
+}
+
+/// Bits of the DOFs a point's coefficients involve.
+fn dof_mask(p: &Point) -> u8 {
+    (0..NMAX).filter(|&i| p.c[i] != 0.0).fold(0, |m, i| m | 1 << i)
+}
+
+/// `Σ c_i x_i` over the DOFs in `mask`, ascending (exactly the dense sum without its zero
+/// terms). Bits beyond [`NMAX`] are ignored (a crafted FMU state cannot index out of range).
+#[inline(always)]
+fn sparse_dot(c: &[f64; NMAX], mask: u8, x: &[f64]) -> f64 {
+    let mut s = 0.0;
+    let mut m = mask & ((1u8 << NMAX) - 1);
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        s += c[i] * x[i];
+        m &= m - 1;
+    }
+    s
 }
 
 impl Mech {
@@ -163,18 +188,22 @@ impl Mech {
 
     pub fn push(&mut self, e: Element) -> usize {
         assert!(self.ne < EMAX, "too many elements");
+        self.upper_dofs[self.ne] = dof_mask(&e.upper);
+        self.lower_dofs[self.ne] = dof_mask(&e.lower);
         self.elems[self.ne] = e;
         self.ne += 1;
         self.ne - 1
     }
 
-    /// Relative displacement and velocity of an element at state `y`, `τ` into the step.
-    #[inline]
-    fn rel(&self, e: &Element, y: &[f64; NY], inp: &Inputs, tau: f64) -> (f64, f64) {
+    /// Relative displacement and velocity of element `idx` at state `y`, `τ` into the step.
+    #[inline(always)]
+    fn rel(&self, idx: usize, y: &[f64; NY], inp: &Inputs, tau: f64) -> (f64, f64) {
+        let e = &self.elems[idx];
+        let (mu, ml) = (self.upper_dofs[idx], self.lower_dofs[idx]);
         let q = &y[..NMAX];
         let v = &y[NMAX..2 * NMAX];
-        let mut d = e.upper.dot(q) - e.lower.dot(q);
-        let mut dv = e.upper.dot(v) - e.lower.dot(v);
+        let mut d = sparse_dot(&e.upper.c, mu, q) - sparse_dot(&e.lower.c, ml, q);
+        let mut dv = sparse_dot(&e.upper.c, mu, v) - sparse_dot(&e.lower.c, ml, v);
         if let Some(r) = e.lower.road {
             let r = r as usize;
             d -= inp.z_road[r] + inp.dz_road[r] * tau;
@@ -220,17 +249,33 @@ impl Mech {
         }
     }
 
-    /// State derivative. `dy[NMAX..2NMAX]` are the accelerations.
-    #[inline]
-    fn deriv(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
-        let n = self.n;
+    /// State derivative. `dy[NMAX..2NMAX]` are the accelerations. With `record`, the
+    /// state of every element is kept (the plant's metrics need the tyre forces at exactly
+    /// this state, and recomputing them would cost a sixth of a sub-step).
+    #[inline(always)]
+    fn deriv(
+        &self,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        dy: &mut [f64; NY],
+        mut record: Option<&mut [ElementState; EMAX]>,
+    ) {
         let mut gen = [0.0; NMAX];
         let (mut p_road, mut p_ext, mut p_diss) = (0.0, 0.0, 0.0);
         for (idx, e) in self.elems[..self.ne].iter().enumerate() {
-            let (d, v) = self.rel(e, y, inp, tau);
+            let (d, v) = self.rel(idx, y, inp, tau);
             let s = self.element_state(idx, d, v, inp);
-            for i in 0..n {
+            // Only the DOFs the element touches: elsewhere the dense loop added `f·0`,
+            // which leaves the sum unchanged.
+            let mut m = (self.upper_dofs[idx] | self.lower_dofs[idx]) & ((1u8 << NMAX) - 1);
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
                 gen[i] += s.f * (e.upper.c[i] - e.lower.c[i]);
+                m &= m - 1;
+            }
+            if let Some(r) = record.as_deref_mut() {
+                r[idx] = s;
             }
             if let Some(r) = e.lower.road {
                 p_road += s.f * inp.dz_road[r as usize];
@@ -250,7 +295,7 @@ impl Mech {
     /// Accelerations at state `y` with the inputs `inp` at the end of the step (`τ = h`).
     pub fn accelerations(&self, y: &[f64; NY], inp: &Inputs, tau: f64) -> [f64; NMAX] {
         let mut dy = [0.0; NY];
-        self.deriv(y, inp, tau, &mut dy);
+        self.deriv(y, inp, tau, &mut dy, None);
         let mut a = [0.0; NMAX];
         a.copy_from_slice(&dy[NMAX..2 * NMAX]);
         a
@@ -260,7 +305,20 @@ impl Mech {
     /// accelerations).
     #[inline]
     pub fn derivative(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
-        self.deriv(y, inp, tau, dy)
+        self.deriv(y, inp, tau, dy, None)
+    }
+
+    /// [`Mech::derivative`], keeping the state of every element at `y` in `elements`.
+    #[inline]
+    pub fn derivative_recording(
+        &self,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        dy: &mut [f64; NY],
+        elements: &mut [ElementState; EMAX],
+    ) {
+        self.deriv(y, inp, tau, dy, Some(elements))
     }
 
     /// One classical RK4 step of length `hs` from `τ`, with `k1 = f(y, τ)` given (the
@@ -272,15 +330,15 @@ impl Mech {
         for i in 0..NY {
             tmp[i] = y[i] + 0.5 * hs * k1[i];
         }
-        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k2);
+        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k2, None);
         for i in 0..NY {
             tmp[i] = y[i] + 0.5 * hs * k2[i];
         }
-        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k3);
+        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k3, None);
         for i in 0..NY {
             tmp[i] = y[i] + hs * k3[i];
         }
-        self.deriv(&tmp, inp, tau + hs, &mut k4);
+        self.deriv(&tmp, inp, tau + hs, &mut k4, None);
         for i in 0..NY {
             y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
@@ -294,14 +352,14 @@ impl Mech {
         let mut k1 = [0.0; NY];
         for s in 0..nsub {
             let tau = tau0 + s as f64 * hs;
-            self.deriv(y, inp, tau, &mut k1);
+            self.deriv(y, inp, tau, &mut k1, None);
             self.rk4_substep(y, inp, tau, hs, &k1);
         }
     }
 
     /// State of element `idx` at `y` (`τ` into the step).
     pub fn element_at(&self, idx: usize, y: &[f64; NY], inp: &Inputs, tau: f64) -> ElementState {
-        let (d, v) = self.rel(&self.elems[idx], y, inp, tau);
+        let (d, v) = self.rel(idx, y, inp, tau);
         self.element_state(idx, d, v, inp)
     }
 
@@ -375,8 +433,8 @@ impl Mech {
         for i in 0..self.n {
             e += 0.5 * self.mass[i] * y[NMAX + i] * y[NMAX + i];
         }
-        for el in &self.elems[..self.ne] {
-            let (d, _) = self.rel(el, y, inp, tau);
+        for (idx, el) in self.elems[..self.ne].iter().enumerate() {
+            let (d, _) = self.rel(idx, y, inp, tau);
             e += 0.5 * el.k * d * d;
         }
         e

@@ -1,7 +1,7 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
-use crate::mech::{Inputs, Mech, Point, NMAX, NY};
+use crate::mech::{ElementState, Inputs, Mech, Point, EMAX, NMAX, NY};
 use crate::metrics::{TyreForceMetrics, WkRms};
 use serde::{Deserialize, Serialize};
 
@@ -161,27 +161,30 @@ impl Plant {
         let n = self.substeps(h);
         let hs = h / n as f64;
         let mut k = [0.0; NY];
+        let mut elements = [ElementState::default(); EMAX];
         self.mech.derivative(&self.y, &self.inp, 0.0, &mut k);
         for s in 0..n {
             let tau0 = s as f64 * hs;
             self.mech.rk4_substep(&mut self.y, &self.inp, tau0, hs, &k);
             let tau = (s + 1) as f64 * hs;
             // derivative at the new state: its accelerations for the outputs and metrics,
-            // and the first RK4 stage of the next sub-step
-            self.mech.derivative(&self.y, &self.inp, tau, &mut k);
+            // the element forces for the metrics, and the first RK4 stage of the next
+            // sub-step
+            self.mech
+                .derivative_recording(&self.y, &self.inp, tau, &mut k, &mut elements);
             self.qdd.copy_from_slice(&k[NMAX..2 * NMAX]);
             if s + 1 == n {
                 self.fill(tau);
             } else {
-                self.sample(tau);
+                self.sample(&elements);
             }
             self.update_metrics(t + tau);
         }
     }
 
-    /// The signals the metrics and the lift-off counter need, `τ` into the step (cheaper
-    /// than [`Plant::update`]: no port outputs).
-    fn sample(&mut self, tau: f64) {
+    /// The signals the metrics and the lift-off counter need, from the element states of
+    /// the current sub-step (cheaper than [`Plant::update`]: no port outputs).
+    fn sample(&mut self, elements: &[ElementState; EMAX]) {
         for p in 0..self.np {
             let pt = self.points[p];
             self.acc[p] = self.mech.point_motion(&pt, &self.y, &self.qdd, &self.inp).1;
@@ -189,7 +192,7 @@ impl Plant {
         for c in 0..self.nc {
             let map = self.corners[c];
             let idx = map.tyre.unwrap_or(map.susp) as usize;
-            let st = self.mech.element_at(idx, &self.y, &self.inp, tau);
+            let st = elements[idx];
             let o = &mut self.out[c];
             o.f_tyre_dyn = st.f;
             if map.tyre.is_some() {
