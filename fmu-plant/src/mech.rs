@@ -27,6 +27,7 @@
 //! of the road, the work of the external forces and the passive dissipation with the same
 //! RK4 stages, which gives an energy balance that is exact up to the integrator's error.
 
+use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// Maximum number of DOFs of any vehicle (full car and half truck: 7).
@@ -403,23 +404,52 @@ impl Mech {
         k
     }
 
+    /// `K` of the `n` DOFs as a nalgebra matrix (the analyses below run once at
+    /// initialization; the per-step code stays on fixed arrays).
+    fn stiffness_matrix(&self) -> DMatrix<f64> {
+        let k = self.stiffness();
+        DMatrix::from_fn(self.n, self.n, |i, j| k[i][j])
+    }
+
     /// Solve the static equilibrium `K q_s = g` and store each element's static force as
     /// its `preload` (tyre static load, static spring force). Works for statically
     /// indeterminate layouts (full car, articulated truck) because it uses the stiffnesses.
+    ///
+    /// `K` is symmetric; it restrains every DOF exactly when it is positive definite, which
+    /// its eigenvalues tell with a tolerance relative to the largest (a nearly free DOF
+    /// would otherwise give a huge, meaningless static deflection); the solve itself is a
+    /// Cholesky factorization. Non-finite parameters are refused before any factorization.
     pub fn solve_static(&mut self) -> Result<(), String> {
         let n = self.n;
-        let k = self.stiffness();
-        let mut a = [[0.0; NMAX]; NMAX];
-        let mut b = [0.0; NMAX];
-        for i in 0..n {
-            a[i][..n].copy_from_slice(&k[i][..n]);
-            b[i] = self.gravity[i];
+        let k = self.stiffness_matrix();
+        let g = DVector::from_fn(n, |i, _| self.gravity[i]);
+        if !(k.iter().all(|x| x.is_finite()) && g.iter().all(|x| x.is_finite())) {
+            return Err("stiffness or weight not finite (check the masses and stiffnesses)".into());
         }
-        let x = solve(&mut a, &mut b, n)
-            .ok_or("the springs do not restrain every degree of freedom (singular stiffness)")?;
-        self.q_static = x;
+        const SINGULAR: &str =
+            "the springs do not restrain every degree of freedom (singular stiffness)";
+        let ev = k
+            .clone()
+            .try_symmetric_eigen(f64::EPSILON, 10_000)
+            .ok_or("stiffness eigenvalues did not converge")?
+            .eigenvalues;
+        let (lo, hi) = ev
+            .iter()
+            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| (lo.min(e), hi.max(e.abs())));
+        if !(lo > 1e-13 * hi) {
+            return Err(SINGULAR.into());
+        }
+        let x = k.cholesky().ok_or(SINGULAR)?.solve(&g);
+        let mut q = [0.0; NMAX];
+        for i in 0..n {
+            q[i] = x[i];
+        }
+        if !q.iter().all(|x| x.is_finite()) {
+            return Err(SINGULAR.into());
+        }
+        self.q_static = q;
         for e in self.elems[..self.ne].iter_mut() {
-            let d = e.upper.dot(&x) - e.lower.dot(&x);
+            let d = e.upper.dot(&q) - e.lower.dot(&q);
             e.preload = -e.k * d;
         }
         Ok(())
@@ -440,154 +470,65 @@ impl Mech {
         e
     }
 
-    /// Undamped natural frequencies [Hz] from M and K, ascending.
+    /// Undamped natural frequencies [Hz] from M and K, ascending: the eigenvalues of the
+    /// symmetric `M^-1/2 K M^-1/2` (M is diagonal). NaN where they cannot be computed
+    /// (non-finite parameters); [`Mech::solve_static`] refuses those first.
     pub fn natural_frequencies(&self) -> [f64; NMAX] {
         let n = self.n;
         let k = self.stiffness();
-        let mut a = [[0.0; NMAX]; NMAX];
-        for i in 0..n {
-            for j in 0..n {
-                a[i][j] = k[i][j] / (self.mass[i] * self.mass[j]).sqrt();
-            }
+        let a = DMatrix::from_fn(n, n, |i, j| k[i][j] / (self.mass[i] * self.mass[j]).sqrt());
+        let mut f = [f64::NAN; NMAX];
+        if !a.iter().all(|x| x.is_finite()) {
+            return f;
         }
-        let mut ev = jacobi_eigenvalues(&mut a, n);
-        ev[..n].sort_by(|x, y| x.partial_cmp(y).unwrap());
-        let mut f = [0.0; NMAX];
+        let Some(eigen) = a.try_symmetric_eigen(f64::EPSILON, 10_000) else {
+            return f;
+        };
+        let mut ev = [0.0; NMAX];
+        ev[..n].copy_from_slice(eigen.eigenvalues.as_slice());
+        ev[..n].sort_by(f64::total_cmp);
         for i in 0..n {
             f[i] = ev[i].max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
+        }
+        for x in f[n..].iter_mut() {
+            *x = 0.0;
         }
         f
     }
 
     /// Complex frequency response of the DOFs to a unit sinusoidal height of road input
     /// `road` (linear system: mean damping, no lift-off): solves
-    /// `(K − ω²M + jωC) X = Σ_{e on road} (k_e + jωc_e)(a_e − b_e)`.
-    pub fn frequency_response(&self, omega: f64, road: usize) -> [(f64, f64); NMAX] {
+    /// `(K − ω²M + jωC) X = Σ_{e on road} (k_e + jωc_e)(a_e − b_e)` by a complex LU
+    /// factorization. `None` if the dynamic stiffness is singular or not finite.
+    pub fn frequency_response(&self, omega: f64, road: usize) -> Option<[(f64, f64); NMAX]> {
         let n = self.n;
         let k = self.stiffness();
         let c = self.damping();
-        let mut re = [[0.0; NMAX]; NMAX];
-        let mut im = [[0.0; NMAX]; NMAX];
-        for i in 0..n {
-            for j in 0..n {
-                re[i][j] = k[i][j];
-                im[i][j] = omega * c[i][j];
-            }
-            re[i][i] -= omega * omega * self.mass[i];
-        }
-        let (mut br, mut bi) = ([0.0; NMAX], [0.0; NMAX]);
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let mass = if i == j { omega * omega * self.mass[i] } else { 0.0 };
+            Complex::new(k[i][j] - mass, omega * c[i][j])
+        });
+        let mut b = DVector::from_element(n, Complex::new(0.0, 0.0));
         for e in &self.elems[..self.ne] {
             if e.lower.road == Some(road as u8) {
                 let cm = 0.5 * (e.c_bound + e.c_rebound);
                 for i in 0..n {
                     let ai = e.upper.c[i] - e.lower.c[i];
-                    br[i] += e.k * ai;
-                    bi[i] += omega * cm * ai;
+                    b[i] += Complex::new(e.k * ai, omega * cm * ai);
                 }
             }
         }
-        // Real 2n×2n form of the complex system.
-        let mut a = [[0.0; 2 * NMAX]; 2 * NMAX];
-        let mut b = [0.0; 2 * NMAX];
-        for i in 0..n {
-            for j in 0..n {
-                a[i][j] = re[i][j];
-                a[i][n + j] = -im[i][j];
-                a[n + i][j] = im[i][j];
-                a[n + i][n + j] = re[i][j];
-            }
-            b[i] = br[i];
-            b[n + i] = bi[i];
-        }
-        let x = solve(&mut a, &mut b, 2 * n).expect("singular dynamic stiffness");
-        let mut out = [(0.0, 0.0); NMAX];
-        for i in 0..n {
-            out[i] = (x[i], x[n + i]);
-        }
-        out
-    }
-}
-
-/// Gaussian elimination with partial pivoting on the leading `n×n` block.
-pub fn solve<const M: usize>(
-    a: &mut [[f64; M]; M],
-    b: &mut [f64; M],
-    n: usize,
-) -> Option<[f64; M]> {
-    let scale = (0..n)
-        .flat_map(|i| (0..n).map(move |j| (i, j)))
-        .map(|(i, j)| a[i][j].abs())
-        .fold(0.0, f64::max);
-    for col in 0..n {
-        let p = (col..n).max_by(|&i, &j| a[i][col].abs().partial_cmp(&a[j][col].abs()).unwrap())?;
-        if a[p][col].abs() <= 1e-13 * scale {
+        if !(a.iter().chain(b.iter()).all(|z| z.re.is_finite() && z.im.is_finite())) {
             return None;
         }
-        a.swap(col, p);
-        b.swap(col, p);
-        for r in col + 1..n {
-            let f = a[r][col] / a[col][col];
-            for c in col..n {
-                a[r][c] -= f * a[col][c];
-            }
-            b[r] -= f * b[col];
+        let x = a.lu().solve(&b)?;
+        let mut out = [(0.0, 0.0); NMAX];
+        for i in 0..n {
+            out[i] = (x[i].re, x[i].im);
         }
+        out.iter()
+            .all(|z| z.0.is_finite() && z.1.is_finite())
+            .then_some(out)
     }
-    let mut x = [0.0; M];
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for j in i + 1..n {
-            s -= a[i][j] * x[j];
-        }
-        x[i] = s / a[i][i];
-    }
-    Some(x)
 }
 
-/// Eigenvalues of a symmetric matrix (cyclic Jacobi rotations), leading `n×n` block.
-pub fn jacobi_eigenvalues(a: &mut [[f64; NMAX]; NMAX], n: usize) -> [f64; NMAX] {
-    for _sweep in 0..100 {
-        let mut off = 0.0;
-        let mut diag = 0.0;
-        for i in 0..n {
-            diag += a[i][i] * a[i][i];
-            for j in 0..n {
-                if i != j {
-                    off += a[i][j] * a[i][j];
-                }
-            }
-        }
-        if off <= 1e-30 * diag {
-            break;
-        }
-        for p in 0..n {
-            for q in p + 1..n {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..n {
-                    let akp = a[k][p];
-                    let akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..n {
-                    let apk = a[p][k];
-                    let aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-            }
-        }
-    }
-    let mut ev = [0.0; NMAX];
-    for i in 0..n {
-        ev[i] = a[i][i];
-    }
-    ev
-}

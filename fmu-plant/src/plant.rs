@@ -124,6 +124,9 @@ impl Plant {
         mech.v_eps = self.v_eps;
         mech.solve_static()?;
         self.f_nat = mech.natural_frequencies();
+        if !self.f_nat.iter().all(|f| f.is_finite()) {
+            return Err("the natural frequencies of the linear model could not be computed".into());
+        }
         self.mech = mech;
         self.nc = corners.len();
         self.corners[..corners.len()].copy_from_slice(corners);

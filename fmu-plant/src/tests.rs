@@ -82,7 +82,10 @@ fn mag(c: (f64, f64)) -> f64 {
 /// Frequency response of point `pt` from the generic linear analysis (the analytic
 /// transfer function of the linear ODE).
 fn analytic_point(plant: &Plant, road: usize, pt: Point, f: f64) -> (f64, f64) {
-    let x = plant.mech.frequency_response(TWO_PI * f, road);
+    let x = plant
+        .mech
+        .frequency_response(TWO_PI * f, road)
+        .expect("regular dynamic stiffness");
     let mut re = 0.0;
     let mut im = 0.0;
     for i in 0..NMAX {
