@@ -210,6 +210,7 @@ impl Road {
                 Profile::SpatialHarmonics {
                     h,
                     fade: self.fade_in,
+                    rotor: Default::default(),
                 }
             }
             "iso8608_filter" => {
@@ -313,6 +314,7 @@ impl Road {
                     h,
                     fade: self.noise_fade_in,
                     t_start: self.t_start,
+                    rotor: Default::default(),
                 }
             }
             other => {
@@ -334,7 +336,7 @@ impl Road {
     }
 
     fn set_outputs(&mut self, t: f64) {
-        let (z, dz) = self.signal.eval(t);
+        let (z, dz) = self.signal.advance(t);
         self.z_road = z;
         self.dz_road = dz;
         self.x = self.signal.x(t);

@@ -17,7 +17,7 @@
 //! lead-in, continuous with the profile.
 
 use crate::filter::FormingFilter;
-use crate::spectral::{fade_in, Harmonics};
+use crate::spectral::{fade_in, Harmonics, Rotor};
 use serde::{Deserialize, Serialize};
 use std::f64::consts::{PI, TAU};
 
@@ -118,12 +118,15 @@ pub enum Profile {
     SpatialHarmonics {
         h: Harmonics,
         fade: f64,
+        /// Recurrence state of [`RoadSignal::advance`].
+        rotor: Rotor,
     },
     /// Harmonic noise in local time, fade-in [s], start [s].
     TimeHarmonics {
         h: Harmonics,
         fade: f64,
         t_start: f64,
+        rotor: Rotor,
     },
     Filter(FormingFilter),
     /// eq. (7.13): signed `a`, width `b`, start distance.
@@ -188,7 +191,7 @@ impl RoadSignal {
         let dist = |r: (f64, f64)| (r.0, r.1 * v);
         match &self.profile {
             Profile::Flat => (0.0, 0.0),
-            Profile::SpatialHarmonics { h, fade } => {
+            Profile::SpatialHarmonics { h, fade, .. } => {
                 let x = self.x(t);
                 if x < 0.0 || v == 0.0 {
                     // Lead-in (or standing): level with the start of the road.
@@ -200,7 +203,9 @@ impl RoadSignal {
                 let (w, dw) = fade_in(x, *fade);
                 dist((w * r, dw * r + w * dr))
             }
-            Profile::TimeHarmonics { h, fade, t_start } => {
+            Profile::TimeHarmonics {
+                h, fade, t_start, ..
+            } => {
                 let tau = self.tau(t) - t_start;
                 if tau < 0.0 {
                     let (w, _) = fade_in(0.0, *fade);
@@ -236,6 +241,35 @@ impl RoadSignal {
                 t_start,
             } => sweep(self.tau(t) - t_start, *amp, *f0, *f1, *dur, *log),
             Profile::Pulse { hgt, dur, t_start } => pulse(self.tau(t) - t_start, *hgt, *dur),
+        }
+    }
+
+    /// `(z, dz/dt)` at time `t` as [`RoadSignal::eval`], for a caller that moves forward
+    /// in time (the FMU's outputs after each step): the harmonic profiles advance their
+    /// phasors by the constant per-step rotation ([`crate::spectral::Rotor`]) instead of
+    /// summing sines, within 0.4e-12 (m, m/s) of the direct sum.
+    pub fn advance(&mut self, t: f64) -> (f64, f64) {
+        let v = self.speed;
+        let x = self.x(t);
+        let tau = self.tau(t);
+        match &mut self.profile {
+            Profile::SpatialHarmonics { h, fade, rotor } if x >= 0.0 && v != 0.0 => {
+                let (r, dr) = h.eval_advancing(rotor, x, v);
+                let (w, dw) = fade_in(x, *fade);
+                (w * r, (dw * r + w * dr) * v)
+            }
+            Profile::TimeHarmonics {
+                h,
+                fade,
+                t_start,
+                rotor,
+            } if tau - *t_start >= 0.0 => {
+                let tau = tau - *t_start;
+                let (r, dr) = h.eval_advancing(rotor, tau, 1.0);
+                let (w, dw) = fade_in(tau, *fade);
+                (w * r, dw * r + w * dr)
+            }
+            _ => self.eval(t),
         }
     }
 

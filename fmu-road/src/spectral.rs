@@ -34,11 +34,54 @@ pub enum Spacing {
 pub struct Harmonics {
     /// Frequency f_i [cycles per unit of s].
     freq: Vec<f64>,
+    /// `f_i` split into two halves of 26 bits (Veltkamp), for the exact product `f_i·s`.
+    freq_hi: Vec<f64>,
+    freq_lo: Vec<f64>,
     amp: Vec<f64>,
     /// `A_i · 2π f_i`, the amplitude of the derivative term.
     amp_omega: Vec<f64>,
+    /// `A_i · (2π f_i)²`, the amplitude of the second derivative (the recurrence's
+    /// correction for a position a few ulps off its grid).
+    amp_omega2: Vec<f64>,
     /// Phase φ_i / 2π in turns, in [0, 1).
     phase: Vec<f64>,
+}
+
+/// Veltkamp split of `a` into `hi + lo`, each with at most 26 significant bits, so that
+/// products of halves are exact.
+#[inline(always)]
+fn split(a: f64) -> (f64, f64) {
+    let c = 134_217_729.0 * a; // 2^27 + 1
+    let hi = c - (c - a);
+    (hi, a - hi)
+}
+
+/// `a + b = s + e` exactly (Knuth's two-sum).
+#[inline(always)]
+fn two_sum(a: f64, b: f64) -> (f64, f64) {
+    let s = a + b;
+    let bb = s - a;
+    (s, (a - (s - bb)) + (b - bb))
+}
+
+/// Nearest integer of `x` for |x| < 2^51 (the 1.5·2^52 trick of [`sin_cos_turns`]).
+#[inline(always)]
+fn round_nearest(x: f64) -> f64 {
+    const MAGIC: f64 = 6_755_399_441_055_744.0;
+    (x + MAGIC) - MAGIC
+}
+
+/// `f·s + φ` in turns, reduced by the integer part of `f·s`, with `f·s` formed EXACTLY
+/// (Dekker's two-product on the split halves): the phase is then right to ~1e-16 turns
+/// at any distance. The plain `f·s` loses up to `ulp(f·s)/2`: 6e-11 turns at 72 km and
+/// 10 cycles/m, which moves `dz_road` by ~1e-10 m/s — more than the whole error budget
+/// of the recurrence, so the reference it is held to must not carry it.
+#[inline(always)]
+fn phase_turns(f: f64, f_hi: f64, f_lo: f64, s: f64, s_hi: f64, s_lo: f64, phi: f64) -> f64 {
+    let p = f * s;
+    let err = ((f_hi * s_hi - p) + f_hi * s_lo + f_lo * s_hi) + f_lo * s_lo;
+    // p − round(p) is exact (|p| < 2^51: both are multiples of ulp(p) ≤ 1/2)
+    (p - round_nearest(p)) + (err + phi)
 }
 
 /// `(sin 2πa, cos 2πa)` for an angle `a` in TURNS, in plain IEEE arithmetic.
@@ -108,8 +151,11 @@ impl Harmonics {
         };
         let mut h = Harmonics {
             freq: Vec::with_capacity(n),
+            freq_hi: Vec::with_capacity(n),
+            freq_lo: Vec::with_capacity(n),
             amp: Vec::with_capacity(n),
             amp_omega: Vec::with_capacity(n),
+            amp_omega2: Vec::with_capacity(n),
             phase: Vec::with_capacity(n),
         };
         let mut lo = edge(0);
@@ -119,8 +165,12 @@ impl Harmonics {
             let f = lo + (hi - lo) * rng.uniform();
             let a = (2.0 * band_power(lo, hi)).sqrt();
             h.freq.push(f);
+            let (f_hi, f_lo) = split(f);
+            h.freq_hi.push(f_hi);
+            h.freq_lo.push(f_lo);
             h.amp.push(a);
             h.amp_omega.push(a * TAU * f);
+            h.amp_omega2.push(a * (TAU * f) * (TAU * f));
             h.phase.push(rng.uniform());
             lo = hi;
         }
@@ -145,38 +195,201 @@ impl Harmonics {
         self.freq.iter().copied().zip(self.amp.iter().copied())
     }
 
-    /// `(r(s), dr/ds)`, both analytic. No allocation.
+    /// `(r(s), dr/ds)`, both analytic, by the direct sum. No allocation.
     #[inline]
     pub fn eval(&self, s: f64) -> (f64, f64) {
-        let mut z = 0.0;
-        let mut dz = 0.0;
+        self.direct(s, None)
+    }
+
+    /// The direct sum; with `phasors`, also keep each harmonic's `(sin, cos)` (the anchor
+    /// of the recurrence).
+    #[inline(always)]
+    fn direct(&self, s: f64, mut phasors: Option<(&mut [f64], &mut [f64])>) -> (f64, f64) {
         // Four independent partial sums: breaks the add-latency chain so that the
-        // harmonics overlap in the pipeline (the compiler does not vectorize this for the
-        // x86-64 baseline; tried). The summation order is fixed: still deterministic.
+        // harmonics overlap in the pipeline. The summation order is fixed: deterministic.
         const L: usize = 4;
-        let n = self.freq.len();
-        let m = n - n % L;
+        let n = self.len();
+        let (s_hi, s_lo) = split(s);
         let (mut zs, mut dzs) = ([0.0; L], [0.0; L]);
-        let chunks = self.freq[..m]
-            .chunks_exact(L)
-            .zip(self.phase[..m].chunks_exact(L))
-            .zip(self.amp[..m].chunks_exact(L))
-            .zip(self.amp_omega[..m].chunks_exact(L));
-        for (((f, p), a), aw) in chunks {
-            for j in 0..L {
-                let (sn, cs) = sin_cos_turns(f[j] * s + p[j]);
-                zs[j] += a[j] * sn;
-                dzs[j] += aw[j] * cs;
+        for i in 0..n {
+            let a = phase_turns(
+                self.freq[i],
+                self.freq_hi[i],
+                self.freq_lo[i],
+                s,
+                s_hi,
+                s_lo,
+                self.phase[i],
+            );
+            let (sn, cs) = sin_cos_turns(a);
+            zs[i % L] += self.amp[i] * sn;
+            dzs[i % L] += self.amp_omega[i] * cs;
+            if let Some((ps, pc)) = phasors.as_mut() {
+                ps[i] = sn;
+                pc[i] = cs;
             }
         }
-        for i in m..n {
-            let (sn, cs) = sin_cos_turns(self.freq[i] * s + self.phase[i]);
-            z += self.amp[i] * sn;
-            dz += self.amp_omega[i] * cs;
+        (
+            (zs[0] + zs[1]) + (zs[2] + zs[3]),
+            (dzs[0] + dzs[1]) + (dzs[2] + dzs[3]),
+        )
+    }
+
+    /// `(r(s), dr/ds)` for a caller that moves along `s` in equal steps (a fixed
+    /// communication step at constant speed): within [`DRIFT_BUDGET`] (on `r` and on
+    /// `rate·dr/ds`) of [`Harmonics::eval`], at a fraction of its cost. See [`Rotor`].
+    pub fn eval_advancing(&self, rotor: &mut Rotor, s: f64, rate: f64) -> (f64, f64) {
+        rotor.eval(self, s, rate)
+    }
+}
+
+/// The recurrence that advances every harmonic by its constant per-step rotation.
+///
+/// At a fixed step `Δs`, harmonic i turns by the same angle `2π f_i Δs` every step, so its
+/// phasor `(sin, cos)` is multiplied by the constant `e^{j2π f_i Δs}`: one complex
+/// multiplication instead of a sine and a cosine. Round-off makes the phasors drift
+/// (linearly in the number of steps: a few units of round-off per step in magnitude and
+/// angle), so they are RE-ANCHORED — recomputed by the direct sum — every `run` steps,
+/// `run` chosen from the amplitude sums `Σ A_i`, `Σ A_i 2πf_i` so that the drift stays
+/// below [`DRIFT_BUDGET`] on `r` and on `rate·dr/ds`. The master's clock need not land
+/// exactly on the grid: the position the phasors stand for is kept in double-double, and
+/// an offset `ε` (a few ulps for an accumulated `t += h`) is corrected to first order
+/// (`r + ε r'`, `r' + ε r''`; a bound on `ε` keeps the neglected `ε²` terms below 1e-14).
+/// A step that differs from the previous one (a variable-step master) is evaluated
+/// directly; a new constant step gets its rotations once it has been seen twice.
+///
+/// The state is part of the FMU state (a plain clone): restoring it resumes bit for bit.
+#[derive(Debug, Clone, Default, Serialize, Deserialize, PartialEq)]
+pub struct Rotor {
+    sin: Vec<f64>,
+    cos: Vec<f64>,
+    rot_sin: Vec<f64>,
+    rot_cos: Vec<f64>,
+    /// The step the rotations are built for (0 = none).
+    ds: f64,
+    /// Position the phasors stand for, `pos_hi + pos_lo` (valid when `anchored`).
+    pos_hi: f64,
+    pos_lo: f64,
+    anchored: bool,
+    /// Previous position and step seen (to detect a constant step).
+    s_prev: f64,
+    step_prev: f64,
+    has_prev: bool,
+    /// Steps since the last anchor, and the most allowed before the next.
+    since_anchor: u32,
+    run: u32,
+    /// Largest |ε| the first-order correction covers.
+    eps_max: f64,
+    /// The `rate` the run length was chosen for.
+    rate: f64,
+}
+
+/// Share of the 1e-12 tolerance (m on `r`, m/s on `rate·r'`) the recurrence's drift may
+/// take: two instances that anchor at different steps (the front and rear wheel of one
+/// road) then still agree within 1e-12.
+pub const DRIFT_BUDGET: f64 = 0.4e-12;
+
+/// Round-off per recurrence step, in units of the unit round-off, that the run length
+/// assumes (complex product: ≤ 2 per component; rotation factor: ≤ 2 in magnitude and
+/// angle, systematic; margin ×2). The test over an hour measures the real drift.
+const ROUNDOFF_PER_STEP: f64 = 8.0;
+
+impl Rotor {
+    fn eval(&mut self, h: &Harmonics, s: f64, rate: f64) -> (f64, f64) {
+        let n = h.len();
+        let sized = [&self.sin, &self.cos, &self.rot_sin, &self.rot_cos]
+            .iter()
+            .all(|v| v.len() == n);
+        if !sized || rate != self.rate {
+            // first use (or a restored state of another size, or a new speed): start over
+            *self = Rotor {
+                sin: vec![0.0; n],
+                cos: vec![0.0; n],
+                rot_sin: vec![0.0; n],
+                rot_cos: vec![0.0; n],
+                rate,
+                ..Rotor::default()
+            };
         }
-        z += (zs[0] + zs[1]) + (zs[2] + zs[3]);
-        dz += (dzs[0] + dzs[1]) + (dzs[2] + dzs[3]);
-        (z, dz)
+        let step = s - self.s_prev;
+        let same_step = |a: f64, b: f64| a > 0.0 && (a - b).abs() <= 1e-9 * a;
+        if self.anchored && self.since_anchor < self.run && same_step(step, self.ds) {
+            // the position after one more step of ds, in double-double
+            let (hi, lo) = two_sum(self.pos_hi, self.ds);
+            let (hi, lo) = two_sum(hi, lo + self.pos_lo);
+            let (d, e) = two_sum(s, -hi);
+            let eps = d + (e - lo);
+            if eps.abs() <= self.eps_max {
+                self.pos_hi = hi;
+                self.pos_lo = lo;
+                self.since_anchor += 1;
+                self.s_prev = s;
+                self.step_prev = step;
+                return self.rotate(h, eps);
+            }
+        }
+        // Anchor: the direct sum, keeping the phasors.
+        let out = h.direct(s, Some((&mut self.sin, &mut self.cos)));
+        self.anchored = true;
+        self.pos_hi = s;
+        self.pos_lo = 0.0;
+        self.since_anchor = 0;
+        if self.has_prev && same_step(step, self.step_prev) && step != self.ds {
+            self.build_rotations(h, step, rate);
+        }
+        self.s_prev = s;
+        self.step_prev = step;
+        self.has_prev = true;
+        out
+    }
+
+    fn build_rotations(&mut self, h: &Harmonics, ds: f64, rate: f64) {
+        let (ds_hi, ds_lo) = split(ds);
+        for i in 0..h.len() {
+            let a = phase_turns(h.freq[i], h.freq_hi[i], h.freq_lo[i], ds, ds_hi, ds_lo, 0.0);
+            (self.rot_sin[i], self.rot_cos[i]) = sin_cos_turns(a);
+        }
+        let s0: f64 = h.amp.iter().sum();
+        let s1: f64 = h.amp_omega.iter().sum();
+        let s2: f64 = h.amp_omega2.iter().sum();
+        let s3: f64 = h.amp_omega2.iter().zip(&h.freq).map(|(a, f)| a * TAU * f).sum();
+        let per_step = ROUNDOFF_PER_STEP * f64::EPSILON / 2.0 * s0.max(rate.abs() * s1);
+        let run = (DRIFT_BUDGET / per_step).floor();
+        // A run of 1 would only add the rotation cost to the direct sum.
+        self.run = if run >= 2.0 { run.min(1e6) as u32 } else { 0 };
+        // ε²/2·|r''| and rate·ε²/2·|r'''| below 1e-14
+        let second = s2.max(rate.abs() * s3);
+        self.eps_max = if second > 0.0 {
+            (2e-14 / second).sqrt()
+        } else {
+            f64::INFINITY
+        };
+        self.ds = ds;
+    }
+
+    /// One step of every phasor, then the sums with the first-order correction for `ε`.
+    #[inline]
+    fn rotate(&mut self, h: &Harmonics, eps: f64) -> (f64, f64) {
+        const L: usize = 4;
+        let n = h.len();
+        let (mut zs, mut dzs, mut d2s) = ([0.0; L], [0.0; L], [0.0; L]);
+        let (sin, cos) = (&mut self.sin[..n], &mut self.cos[..n]);
+        let (rs, rc) = (&self.rot_sin[..n], &self.rot_cos[..n]);
+        let (amp, amp_w, amp_w2) = (&h.amp[..n], &h.amp_omega[..n], &h.amp_omega2[..n]);
+        for i in 0..n {
+            let (sn, cs) = (sin[i], cos[i]);
+            let sn1 = sn * rc[i] + cs * rs[i];
+            let cs1 = cs * rc[i] - sn * rs[i];
+            sin[i] = sn1;
+            cos[i] = cs1;
+            zs[i % L] += amp[i] * sn1;
+            dzs[i % L] += amp_w[i] * cs1;
+            d2s[i % L] += amp_w2[i] * sn1;
+        }
+        let z = (zs[0] + zs[1]) + (zs[2] + zs[3]);
+        let dz = (dzs[0] + dzs[1]) + (dzs[2] + dzs[3]);
+        let d2 = -((d2s[0] + d2s[1]) + (d2s[2] + d2s[3]));
+        (z + eps * dz, dz + eps * d2)
     }
 }
 
