@@ -115,20 +115,103 @@ fn main() {
     c_abi();
 }
 
+/// The least a harmonic road of `n` lines can cost per step: advance `n` phasors by a
+/// complex rotation and sum `A·sin` and `A·ω·cos` (what the recurrence must do at least).
+struct RotationBound {
+    sin: Vec<f64>,
+    cos: Vec<f64>,
+    rot_sin: Vec<f64>,
+    rot_cos: Vec<f64>,
+    amp: Vec<f64>,
+    amp_w: Vec<f64>,
+}
+
+impl RotationBound {
+    fn new(n: usize) -> Self {
+        let angle = |i: usize, k: f64| (0.37 * i as f64 * k).sin_cos();
+        RotationBound {
+            sin: (0..n).map(|i| angle(i, 1.0).0).collect(),
+            cos: (0..n).map(|i| angle(i, 1.0).1).collect(),
+            rot_sin: (0..n).map(|i| angle(i, 1e-3).0).collect(),
+            rot_cos: (0..n).map(|i| angle(i, 1e-3).1).collect(),
+            amp: vec![1e-3; n],
+            amp_w: vec![2e-3; n],
+        }
+    }
+
+    fn step(&mut self) -> (f64, f64) {
+        let (mut z, mut dz) = (0.0, 0.0);
+        for i in 0..self.sin.len() {
+            let (s, c) = (self.sin[i], self.cos[i]);
+            let s1 = s * self.rot_cos[i] + c * self.rot_sin[i];
+            let c1 = c * self.rot_cos[i] - s * self.rot_sin[i];
+            self.sin[i] = s1;
+            self.cos[i] = c1;
+            z += self.amp[i] * s1;
+            dz += self.amp_w[i] * c1;
+        }
+        black_box((z, dz))
+    }
+}
+
+/// Through the C ABI: `fmi2DoStep` (1 ms) + `fmi2GetReal(z_road, dz_road)`, beside the
+/// rotation bound of the same number of harmonics, measured in the same run.
 fn c_abi() {
-    use fmi_cs::testing::{built_library, c_abi_step_cost, real_outputs, vr, Instance, Library};
+    use fmi_cs::testing::{built_library, cost_beside_bound, vr, Exchange, Instance, Library};
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_road")) };
     let guid = fmi_cs::model_description::guid::<Road>();
-    let outputs = real_outputs::<Road>();
-    for profile in ["iso8608", "double_bump"] {
+    let outputs = vec![vr::<Road>("z_road"), vr::<Road>("dz_road")];
+    println!();
+    println!("| Road profile | harmonics | ns per 1 ms step (C ABI, 2 outputs) | rotation bound [ns] | ratio |");
+    println!("|---|---|---|---|---|");
+    for (profile, n) in [("iso8608", 400), ("wong", 400), ("noise", 400), ("iso8608", 1000)] {
         let inst = Instance::new(&lib, &guid);
         assert_eq!(inst.set_string(vr::<Road>("profile"), profile), 0);
+        assert_eq!(inst.set_integers(&[vr::<Road>("random.harmonics")], &[n]), 0);
         inst.initialize();
-        let ns = c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
+        let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
+        let mut bound = RotationBound::new(n as usize);
+        let (figure, bound) = cost_beside_bound(
+            || ex.step(),
+            || {
+                bound.step();
+            },
+            20_000,
+            5,
+        );
         println!(
-            "C ABI fmi2DoStep + fmi2GetReal({} outputs), {profile:<12} {ns:>10.1} ns/step",
-            outputs.len()
+            "| {profile} | {n} | {figure:.0} | {bound:.0} | {:.2} |",
+            figure / bound
         );
     }
+    // Variable steps (1 ms and 1.1 ms alternating) fall back to the direct sum: the cost
+    // of every step before the recurrence.
+    let inst = Instance::new(&lib, &guid);
+    assert_eq!(inst.set_string(vr::<Road>("profile"), "iso8608"), 0);
+    inst.initialize();
+    let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
+    let mut bound = RotationBound::new(400);
+    let mut k = 0u64;
+    let (figure, bound) = cost_beside_bound(
+        || {
+            k += 1;
+            ex.h = if k % 2 == 0 { 1e-3 } else { 1.1e-3 };
+            ex.step()
+        },
+        || {
+            bound.step();
+        },
+        20_000,
+        5,
+    );
+    println!(
+        "| iso8608, variable step (direct sum) | 400 | {figure:.0} | {bound:.0} | {:.2} |",
+        figure / bound
+    );
+    let inst = Instance::new(&lib, &guid);
+    assert_eq!(inst.set_string(vr::<Road>("profile"), "double_bump"), 0);
+    inst.initialize();
+    let ns = fmi_cs::testing::c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
+    println!("| double_bump | - | {ns:.0} | - | - |");
 }
