@@ -10,11 +10,18 @@ use crate::{resource, Model};
 use std::ffi::CStr;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
+use std::sync::OnceLock;
 
 /// One model a library can instantiate, chosen by its GUID.
 pub struct Entry {
     pub model_identifier: &'static str,
-    pub guid: fn() -> String,
+    /// Computes the GUID (renders the whole model description and hashes it: 0.1–1 ms);
+    /// [`Entry::guid`] does it once per loaded library.
+    pub compute_guid: fn() -> String,
+    /// The GUID once computed. Immutable after its one initialization (thread-safe), and a
+    /// plain byte array: nothing to drop when the importer `dlclose`s the library (no heap
+    /// block is left behind, no destructor runs at unload).
+    guid_cache: OnceLock<GuidText>,
     pub create: fn(Logger, String) -> Box<dyn Slave>,
     pub model_description: fn() -> String,
     pub documentation: fn() -> String,
@@ -25,11 +32,38 @@ impl Entry {
     pub const fn of<M: Model>() -> Self {
         Entry {
             model_identifier: M::MODEL_IDENTIFIER,
-            guid: model_description::guid::<M>,
+            compute_guid: model_description::guid::<M>,
+            guid_cache: OnceLock::new(),
             create: create::<M>,
             model_description: model_description::model_description_xml::<M>,
             documentation: model_description::documentation_html::<M>,
             variables_markdown: model_description::variables_markdown::<M>,
+        }
+    }
+
+    /// The model's GUID, computed on first use.
+    pub fn guid(&self) -> &str {
+        let text = self.guid_cache.get_or_init(|| GuidText::new(&(self.compute_guid)()));
+        // The bytes are a whole copy of a `String` (ASCII: a cut cannot split a character).
+        std::str::from_utf8(&text.bytes[..text.len as usize]).unwrap_or("")
+    }
+}
+
+/// A GUID held inline (`{8-4-4-4-12}` is 38 bytes; longer text is never produced by
+/// `model_description::guid`, and would be cut, so no instance could match it).
+struct GuidText {
+    bytes: [u8; 48],
+    len: u8,
+}
+
+impl GuidText {
+    fn new(guid: &str) -> Self {
+        let mut bytes = [0; 48];
+        let len = guid.len().min(bytes.len());
+        bytes[..len].copy_from_slice(&guid.as_bytes()[..len]);
+        GuidText {
+            bytes,
+            len: len as u8,
         }
     }
 }
@@ -203,10 +237,10 @@ pub unsafe fn instantiate(
         let Some(guid) = text(guid).filter(|g| !g.is_empty()) else {
             return refuse("fmuGUID is NULL or empty".into());
         };
-        let Some(entry) = models.iter().find(|e| (e.guid)() == guid) else {
+        let Some(entry) = models.iter().find(|e| e.guid() == guid) else {
             let known: Vec<String> = models
                 .iter()
-                .map(|e| format!("{} {}", e.model_identifier, (e.guid)()))
+                .map(|e| format!("{} {}", e.model_identifier, e.guid()))
                 .collect();
             return refuse(format!(
                 "fmuGUID {guid} does not match this binary ({}): the modelDescription.xml \
@@ -617,7 +651,7 @@ pub unsafe fn describe(
         1 => (entry.model_description)(),
         2 => (entry.documentation)(),
         3 => (entry.variables_markdown)(),
-        4 => (entry.guid)(),
+        4 => entry.guid().to_string(),
         _ => return -1,
     };
     if !buffer.is_null() {

@@ -65,7 +65,9 @@ macro_rules! export_fmus {
             use $crate::abi;
             use $crate::types::*;
 
-            const MODELS: &[abi::Entry] = &[$(abi::Entry::of::<$model>()),+];
+            // A `static`, not a `const`: each entry caches its GUID (a const would be a
+            // fresh copy at every use).
+            static MODELS: [abi::Entry; [$(stringify!($model)),+].len()] = [$(abi::Entry::of::<$model>()),+];
 
             #[no_mangle]
             pub extern "C" fn fmi2GetTypesPlatform() -> fmi2String { abi::get_types_platform() }
@@ -78,7 +80,7 @@ macro_rules! export_fmus {
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(name: fmi2String, ty: fmi2Type, guid: fmi2String, res: fmi2String,
                 functions: *const fmi2CallbackFunctions, visible: fmi2Boolean, logging_on: fmi2Boolean) -> fmi2Component {
-                abi::instantiate(MODELS, name, ty, guid, res, functions, visible, logging_on)
+                abi::instantiate(&MODELS, name, ty, guid, res, functions, visible, logging_on)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) { abi::free_instance(c) }
@@ -156,7 +158,7 @@ macro_rules! export_fmus {
             #[cfg(feature = "describe")]
             #[no_mangle]
             pub unsafe extern "C" fn fmi_cs_describe(index: u32, item: u32, buffer: *mut u8, capacity: usize) -> i64 {
-                abi::describe(MODELS, index, item, buffer, capacity)
+                abi::describe(&MODELS, index, item, buffer, capacity)
             }
         };
     };

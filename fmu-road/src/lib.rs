@@ -14,7 +14,7 @@ use fmi_cs::{Describe, Experiment, Model, Var};
 use profile::{Profile, RoadSignal};
 use rng::{SplitMix64, STREAM_NOISE, STREAM_SPATIAL};
 use serde::{Deserialize, Serialize};
-use spectral::{Harmonics, Spacing};
+use spectral::{Harmonics, Rotor, Spacing};
 
 /// The profile names accepted by the `profile` parameter.
 pub const PROFILES: &[&str] = &[
@@ -208,9 +208,9 @@ impl Road {
                 };
                 rms = h.variance().sqrt();
                 Profile::SpatialHarmonics {
+                    rotor: Rotor::new(h.len()),
                     h,
                     fade: self.fade_in,
-                    rotor: Default::default(),
                 }
             }
             "iso8608_filter" => {
@@ -311,10 +311,10 @@ impl Road {
                 );
                 rms = h.variance().sqrt();
                 Profile::TimeHarmonics {
+                    rotor: Rotor::new(h.len()),
                     h,
                     fade: self.noise_fade_in,
                     t_start: self.t_start,
-                    rotor: Default::default(),
                 }
             }
             other => {

@@ -295,18 +295,35 @@ pub const DRIFT_BUDGET: f64 = 0.4e-12;
 const ROUNDOFF_PER_STEP: f64 = 8.0;
 
 impl Rotor {
+    /// A recurrence for `n` harmonics (allocates its buffers: call it where allocation is
+    /// allowed, in `initialize`).
+    pub fn new(n: usize) -> Self {
+        Rotor {
+            sin: vec![0.0; n],
+            cos: vec![0.0; n],
+            rot_sin: vec![0.0; n],
+            rot_cos: vec![0.0; n],
+            ..Rotor::default()
+        }
+    }
+
     fn eval(&mut self, h: &Harmonics, s: f64, rate: f64) -> (f64, f64) {
         let n = h.len();
         let sized = [&self.sin, &self.cos, &self.rot_sin, &self.rot_cos]
             .iter()
             .all(|v| v.len() == n);
-        if !sized || rate != self.rate {
-            // first use (or a restored state of another size, or a new speed): start over
+        if !sized {
+            // built without `Rotor::new(n)` (or a restored state of another size): the
+            // only allocation, never in a normal run
+            *self = Rotor::new(n);
+        }
+        if rate != self.rate {
+            // a new speed: a new run length; start over with the buffers kept
             *self = Rotor {
-                sin: vec![0.0; n],
-                cos: vec![0.0; n],
-                rot_sin: vec![0.0; n],
-                rot_cos: vec![0.0; n],
+                sin: std::mem::take(&mut self.sin),
+                cos: std::mem::take(&mut self.cos),
+                rot_sin: std::mem::take(&mut self.rot_sin),
+                rot_cos: std::mem::take(&mut self.rot_cos),
                 rate,
                 ..Rotor::default()
             };
