@@ -91,19 +91,54 @@ fn row<M: Model, const N: usize>(lib: &Library, mech: &Mech, substeps: usize) {
 fn main() {
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_plant")) };
+    step_costs(&lib);
+    // unloaded here, so that the next load starts with no GUID cached
+    drop(lib);
+
+    // fmi2Instantiate + fmi2FreeInstance: the first call of a model in a loaded library
+    // computes its GUID (renders its model description), later ones compare the cached one.
+    println!();
+    println!("| FMU | first fmi2Instantiate after load [µs] | fmi2Instantiate + fmi2FreeInstance [µs] |");
+    println!("|---|---|---|");
+    // SAFETY: as above.
+    let lib = unsafe { Library::load(&built_library("fmu_plant")) };
+    instantiate_cost::<HalfTruck>(&lib);
+    instantiate_cost::<QuarterCar>(&lib);
+    instantiate_cost::<Seat>(&lib);
+}
+
+fn step_costs(lib: &Library) {
     println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio |");
     println!("|---|---|---|---|---|---|---|");
     let subs = |p: &fmu_plant::plant::Plant| p.substeps(H);
     let m = QuarterCar::default();
-    row::<QuarterCar, 4>(&lib, &m.plant.mech, subs(&m.plant));
+    row::<QuarterCar, 4>(lib, &m.plant.mech, subs(&m.plant));
     let m = HalfCar::default();
-    row::<HalfCar, 8>(&lib, &m.plant.mech, subs(&m.plant));
+    row::<HalfCar, 8>(lib, &m.plant.mech, subs(&m.plant));
     let m = Motorcycle::default();
-    row::<Motorcycle, 8>(&lib, &m.plant.mech, subs(&m.plant));
+    row::<Motorcycle, 8>(lib, &m.plant.mech, subs(&m.plant));
     let m = FullCar::default();
-    row::<FullCar, 14>(&lib, &m.plant.mech, subs(&m.plant));
+    row::<FullCar, 14>(lib, &m.plant.mech, subs(&m.plant));
     let m = HalfTruck::default();
-    row::<HalfTruck, 14>(&lib, &m.plant.mech, subs(&m.plant));
+    row::<HalfTruck, 14>(lib, &m.plant.mech, subs(&m.plant));
     let m = Seat::default();
-    row::<Seat, 6>(&lib, &m.plant.mech, subs(&m.plant));
+    row::<Seat, 6>(lib, &m.plant.mech, subs(&m.plant));
+}
+
+fn instantiate_cost<M: Model>(lib: &Library) {
+    let guid = fmi_cs::model_description::guid::<M>();
+    let started = std::time::Instant::now();
+    drop(Instance::new(lib, &guid));
+    let first = started.elapsed().as_secs_f64() * 1e6;
+    let calls = 200;
+    let best = (0..5)
+        .map(|_| {
+            let started = std::time::Instant::now();
+            for _ in 0..calls {
+                drop(Instance::new(lib, &guid));
+            }
+            started.elapsed().as_secs_f64() * 1e6 / calls as f64
+        })
+        .fold(f64::INFINITY, f64::min);
+    println!("| {} | {first:.0} | {best:.1} |", M::MODEL_IDENTIFIER);
 }

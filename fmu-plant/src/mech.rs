@@ -325,6 +325,11 @@ impl Mech {
     /// One classical RK4 step of length `hs` from `τ`, with `k1 = f(y, τ)` given (the
     /// caller has it: it is the derivative at the end of the previous sub-step, which the
     /// outputs need anyway — this saves one of five evaluations per sub-step).
+    ///
+    /// Written here rather than taken from an ODE crate (ode_solvers, etc.): it is twenty
+    /// lines, and a crate's stepper evaluates `k1` itself, cannot hand back the element
+    /// forces of its last evaluation (which the metrics reuse), and would tie the FMU
+    /// state's byte image to its types.
     pub fn rk4_substep(&self, y: &mut [f64; NY], inp: &Inputs, tau: f64, hs: f64, k1: &[f64; NY]) {
         let (mut k2, mut k3, mut k4) = ([0.0; NY], [0.0; NY], [0.0; NY]);
         let mut tmp = [0.0; NY];

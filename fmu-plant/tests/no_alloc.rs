@@ -8,16 +8,30 @@ use std::sync::atomic::{AtomicUsize, Ordering};
 struct Counting;
 static ALLOCS: AtomicUsize = AtomicUsize::new(0);
 
+// Only the test's own thread counts: the test harness's main thread allocates now and then
+// while a test runs (seen as 4 stray allocations when the machine is loaded). A `const`
+// thread-local `Cell<bool>` needs neither allocation nor a destructor, so the allocator may
+// read it.
+thread_local! {
+    static MEASURING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count_if_measuring() {
+    if MEASURING.with(|m| m.get()) {
+        ALLOCS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count_if_measuring();
         System.alloc(l)
     }
     unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
         System.dealloc(p, l)
     }
     unsafe fn realloc(&self, p: *mut u8, l: Layout, n: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::SeqCst);
+        count_if_measuring();
         System.realloc(p, l, n)
     }
 }
@@ -47,6 +61,7 @@ fn z(t: f64) -> f64 {
 
 #[test]
 fn do_step_does_not_allocate() {
+    MEASURING.with(|m| m.set(true));
     // One test function: the counter is global, parallel tests would disturb it.
     no_alloc(QuarterCar::default(), |m, t| m.plant.inp.z_road[0] = z(t));
     no_alloc(HalfCar::default(), |m, t| m.plant.inp.z_road[1] = z(t));

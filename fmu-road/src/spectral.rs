@@ -362,9 +362,10 @@ impl Rotor {
 
     fn build_rotations(&mut self, h: &Harmonics, ds: f64, rate: f64) {
         let (ds_hi, ds_lo) = split(ds);
-        for i in 0..h.len() {
+        let rotations = self.rot_sin.iter_mut().zip(self.rot_cos.iter_mut());
+        for (i, (rs, rc)) in rotations.enumerate() {
             let a = phase_turns(h.freq[i], h.freq_hi[i], h.freq_lo[i], ds, ds_hi, ds_lo, 0.0);
-            (self.rot_sin[i], self.rot_cos[i]) = sin_cos_turns(a);
+            (*rs, *rc) = sin_cos_turns(a);
         }
         let s0: f64 = h.amp.iter().sum();
         let s1: f64 = h.amp_omega.iter().sum();

@@ -10,16 +10,30 @@ struct Counting;
 
 static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
 
+// Only the test's own thread counts: the test harness's main thread allocates now and then
+// while a test runs (seen as 4 stray allocations when the machine is loaded). A `const`
+// thread-local `Cell<bool>` needs neither allocation nor a destructor, so the allocator may
+// read it.
+thread_local! {
+    static MEASURING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count_if_measuring() {
+    if MEASURING.with(|m| m.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
 unsafe impl GlobalAlloc for Counting {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_if_measuring();
         System.alloc(layout)
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         System.dealloc(ptr, layout)
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+        count_if_measuring();
         System.realloc(ptr, layout, size)
     }
 }
@@ -29,6 +43,7 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn do_step_does_not_allocate() {
+    MEASURING.with(|m| m.set(true));
     for p in PROFILES {
         let mut r = Road {
             profile: p.to_string(),
