@@ -43,7 +43,9 @@ impl Entry {
 
     /// The model's GUID, computed on first use.
     pub fn guid(&self) -> &str {
-        let text = self.guid_cache.get_or_init(|| GuidText::new(&(self.compute_guid)()));
+        let text = self
+            .guid_cache
+            .get_or_init(|| GuidText::new(&(self.compute_guid)()));
         // The bytes are a whole copy of a `String` (ASCII: a cut cannot split a character).
         std::str::from_utf8(&text.bytes[..text.len as usize]).unwrap_or("")
     }

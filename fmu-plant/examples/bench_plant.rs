@@ -98,7 +98,9 @@ fn main() {
     // fmi2Instantiate + fmi2FreeInstance: the first call of a model in a loaded library
     // computes its GUID (renders its model description), later ones compare the cached one.
     println!();
-    println!("| FMU | first fmi2Instantiate after load [µs] | fmi2Instantiate + fmi2FreeInstance [µs] |");
+    println!(
+        "| FMU | first fmi2Instantiate after load [µs] | fmi2Instantiate + fmi2FreeInstance [µs] |"
+    );
     println!("|---|---|---|");
     // SAFETY: as above.
     let lib = unsafe { Library::load(&built_library("fmu_plant")) };

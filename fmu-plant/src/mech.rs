@@ -154,7 +154,9 @@ pub struct Mech {
 
 /// Bits of the DOFs a point's coefficients involve.
 fn dof_mask(p: &Point) -> u8 {
-    (0..NMAX).filter(|&i| p.c[i] != 0.0).fold(0, |m, i| m | 1 << i)
+    (0..NMAX)
+        .filter(|&i| p.c[i] != 0.0)
+        .fold(0, |m, i| m | 1 << i)
 }
 
 /// `Σ c_i x_i` over the DOFs in `mask`, ascending (exactly the dense sum without its zero
@@ -438,9 +440,9 @@ impl Mech {
             .try_symmetric_eigen(f64::EPSILON, 10_000)
             .ok_or("stiffness eigenvalues did not converge")?
             .eigenvalues;
-        let (lo, hi) = ev
-            .iter()
-            .fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| (lo.min(e), hi.max(e.abs())));
+        let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| {
+            (lo.min(e), hi.max(e.abs()))
+        });
         if !(lo > 1e-13 * hi) {
             return Err(SINGULAR.into());
         }
@@ -510,7 +512,11 @@ impl Mech {
         let k = self.stiffness();
         let c = self.damping();
         let a = DMatrix::from_fn(n, n, |i, j| {
-            let mass = if i == j { omega * omega * self.mass[i] } else { 0.0 };
+            let mass = if i == j {
+                omega * omega * self.mass[i]
+            } else {
+                0.0
+            };
             Complex::new(k[i][j] - mass, omega * c[i][j])
         });
         let mut b = DVector::from_element(n, Complex::new(0.0, 0.0));
@@ -523,7 +529,11 @@ impl Mech {
                 }
             }
         }
-        if !(a.iter().chain(b.iter()).all(|z| z.re.is_finite() && z.im.is_finite())) {
+        if !(a
+            .iter()
+            .chain(b.iter())
+            .all(|z| z.re.is_finite() && z.im.is_finite()))
+        {
             return None;
         }
         let x = a.lu().solve(&b)?;
@@ -536,4 +546,3 @@ impl Mech {
             .then_some(out)
     }
 }
-

@@ -165,10 +165,18 @@ fn c_abi() {
     println!();
     println!("| Road profile | harmonics | ns per 1 ms step (C ABI, 2 outputs) | rotation bound [ns] | ratio |");
     println!("|---|---|---|---|---|");
-    for (profile, n) in [("iso8608", 400), ("wong", 400), ("noise", 400), ("iso8608", 1000)] {
+    for (profile, n) in [
+        ("iso8608", 400),
+        ("wong", 400),
+        ("noise", 400),
+        ("iso8608", 1000),
+    ] {
         let inst = Instance::new(&lib, &guid);
         assert_eq!(inst.set_string(vr::<Road>("profile"), profile), 0);
-        assert_eq!(inst.set_integers(&[vr::<Road>("random.harmonics")], &[n]), 0);
+        assert_eq!(
+            inst.set_integers(&[vr::<Road>("random.harmonics")], &[n]),
+            0
+        );
         inst.initialize();
         let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
         let mut bound = RotationBound::new(n as usize);
@@ -196,7 +204,7 @@ fn c_abi() {
     let (figure, bound) = cost_beside_bound(
         || {
             k += 1;
-            ex.h = if k % 2 == 0 { 1e-3 } else { 1.1e-3 };
+            ex.h = if k.is_multiple_of(2) { 1e-3 } else { 1.1e-3 };
             ex.step()
         },
         || {

@@ -370,7 +370,12 @@ impl Rotor {
         let s0: f64 = h.amp.iter().sum();
         let s1: f64 = h.amp_omega.iter().sum();
         let s2: f64 = h.amp_omega2.iter().sum();
-        let s3: f64 = h.amp_omega2.iter().zip(&h.freq).map(|(a, f)| a * TAU * f).sum();
+        let s3: f64 = h
+            .amp_omega2
+            .iter()
+            .zip(&h.freq)
+            .map(|(a, f)| a * TAU * f)
+            .sum();
         let per_step = ROUNDOFF_PER_STEP * f64::EPSILON / 2.0 * s0.max(rate.abs() * s1);
         let run = (DRIFT_BUDGET / per_step).floor();
         // A run of 1 would only add the rotation cost to the direct sum.

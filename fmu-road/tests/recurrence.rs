@@ -21,8 +21,12 @@ fn drift(mut r: Road, h: f64, duration: f64, accumulate: bool, every: usize) -> 
         r.do_step(t, h).unwrap();
         // the outputs are those at t + h, rounded as the FMU rounds it
         let t_out = t + h;
-        t = if accumulate { t_out } else { (k + 1) as f64 * h };
-        if k < 20_000 || k % every == 0 || k + 1 == steps {
+        t = if accumulate {
+            t_out
+        } else {
+            (k + 1) as f64 * h
+        };
+        if k < 20_000 || k.is_multiple_of(every) || k + 1 == steps {
             let (z, dz) = r.signal.eval(t_out);
             ez = ez.max((r.z_road - z).abs());
             edz = edz.max((r.dz_road - dz).abs());
@@ -44,11 +48,35 @@ fn road(profile: &str, speed: f64) -> Road {
 fn recurrence_stays_within_1e_12_of_the_direct_sum_for_an_hour() {
     let hour = 3600.0;
     let cases: &[(&str, Road, f64, bool, f64)] = &[
-        ("iso8608 B, 20 m/s, 1 ms, t=k*h", road("iso8608", 20.0), 1e-3, false, hour),
-        ("iso8608 B, 20 m/s, 1 ms, t+=h", road("iso8608", 20.0), 1e-3, true, hour),
+        (
+            "iso8608 B, 20 m/s, 1 ms, t=k*h",
+            road("iso8608", 20.0),
+            1e-3,
+            false,
+            hour,
+        ),
+        (
+            "iso8608 B, 20 m/s, 1 ms, t+=h",
+            road("iso8608", 20.0),
+            1e-3,
+            true,
+            hour,
+        ),
         // 36 million steps for an hour: ten minutes keep the test short
-        ("iso8608 B, 40 m/s, 0.1 ms, 600 s", road("iso8608", 40.0), 1e-4, true, 600.0),
-        ("iso8608 B, 0.5 m/s, 10 ms", road("iso8608", 0.5), 1e-2, true, hour),
+        (
+            "iso8608 B, 40 m/s, 0.1 ms, 600 s",
+            road("iso8608", 40.0),
+            1e-4,
+            true,
+            600.0,
+        ),
+        (
+            "iso8608 B, 0.5 m/s, 10 ms",
+            road("iso8608", 0.5),
+            1e-2,
+            true,
+            hour,
+        ),
         (
             "iso8608 D, 30 m/s, 2 ms",
             Road {
@@ -83,6 +111,9 @@ fn variable_steps_are_the_direct_sum() {
         r.do_step(t, h).unwrap();
         t += h;
         let (z, dz) = r.signal.eval(t);
-        assert_eq!((r.z_road.to_bits(), r.dz_road.to_bits()), (z.to_bits(), dz.to_bits()));
+        assert_eq!(
+            (r.z_road.to_bits(), r.dz_road.to_bits()),
+            (z.to_bits(), dz.to_bits())
+        );
     }
 }
