@@ -443,7 +443,9 @@ impl Mech {
         let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| {
             (lo.min(e), hi.max(e.abs()))
         });
-        if !(lo > 1e-13 * hi) {
+        // (false for a NaN eigenvalue as well)
+        let restrained = lo > 1e-13 * hi;
+        if !restrained {
             return Err(SINGULAR.into());
         }
         let x = k.cholesky().ok_or(SINGULAR)?.solve(&g);
