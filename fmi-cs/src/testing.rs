@@ -182,7 +182,11 @@ pub fn built_library(crate_lib_name: &str) -> PathBuf {
     let exe = std::env::current_exe().expect("test executable path");
     let deps = exe.parent().expect("deps directory");
     let file = format!("lib{crate_lib_name}.so");
-    [deps.join(&file), deps.parent().unwrap().join(&file)]
+    // Test binaries live in deps/ beside the library; examples live in examples/, and
+    // the copy in deps/ is the one their build refreshes (target/<profile>/ holds a copy
+    // only a `cargo build -p <crate>` updates, which may be stale).
+    let profile = deps.parent().unwrap();
+    [deps.join(&file), profile.join("deps").join(&file), profile.join(&file)]
         .into_iter()
         .find(|p| p.exists())
         .unwrap_or_else(|| panic!("{file} not found next to {}", exe.display()))
