@@ -186,10 +186,14 @@ pub fn built_library(crate_lib_name: &str) -> PathBuf {
     // the copy in deps/ is the one their build refreshes (target/<profile>/ holds a copy
     // only a `cargo build -p <crate>` updates, which may be stale).
     let profile = deps.parent().unwrap();
-    [deps.join(&file), profile.join("deps").join(&file), profile.join(&file)]
-        .into_iter()
-        .find(|p| p.exists())
-        .unwrap_or_else(|| panic!("{file} not found next to {}", exe.display()))
+    [
+        deps.join(&file),
+        profile.join("deps").join(&file),
+        profile.join(&file),
+    ]
+    .into_iter()
+    .find(|p| p.exists())
+    .unwrap_or_else(|| panic!("{file} not found next to {}", exe.display()))
 }
 
 /// One live instance, with its log.
