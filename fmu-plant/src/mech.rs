@@ -27,6 +27,7 @@
 //! of the road, the work of the external forces and the passive dissipation with the same
 //! RK4 stages, which gives an energy balance that is exact up to the integrator's error.
 
+use nalgebra::{Complex, DMatrix, DVector};
 use serde::{Deserialize, Serialize};
 
 /// Maximum number of DOFs of any vehicle (full car and half truck: 7).
@@ -143,6 +144,33 @@ pub struct Mech {
     /// Static equilibrium positions (absolute, from the unloaded springs), set by
     /// [`Mech::solve_static`].
     pub q_static: [f64; NMAX],
+    /// Which DOFs each element's upper / lower point involves (bit i = DOF i), set by
+    /// [`Mech::push`]: a point touches 1–3 of the up to 7 DOFs, so the force loop visits
+    /// only those (the sums run in the same order as the dense ones and skip only exact
+    /// zero terms, so the result is bit-identical).
+    upper_dofs: [u8; EMAX],
+    lower_dofs: [u8; EMAX],
+}
+
+/// Bits of the DOFs a point's coefficients involve.
+fn dof_mask(p: &Point) -> u8 {
+    (0..NMAX)
+        .filter(|&i| p.c[i] != 0.0)
+        .fold(0, |m, i| m | 1 << i)
+}
+
+/// `Σ c_i x_i` over the DOFs in `mask`, ascending (exactly the dense sum without its zero
+/// terms). Bits beyond [`NMAX`] are ignored (a crafted FMU state cannot index out of range).
+#[inline(always)]
+fn sparse_dot(c: &[f64; NMAX], mask: u8, x: &[f64]) -> f64 {
+    let mut s = 0.0;
+    let mut m = mask & ((1u8 << NMAX) - 1);
+    while m != 0 {
+        let i = m.trailing_zeros() as usize;
+        s += c[i] * x[i];
+        m &= m - 1;
+    }
+    s
 }
 
 impl Mech {
@@ -163,18 +191,22 @@ impl Mech {
 
     pub fn push(&mut self, e: Element) -> usize {
         assert!(self.ne < EMAX, "too many elements");
+        self.upper_dofs[self.ne] = dof_mask(&e.upper);
+        self.lower_dofs[self.ne] = dof_mask(&e.lower);
         self.elems[self.ne] = e;
         self.ne += 1;
         self.ne - 1
     }
 
-    /// Relative displacement and velocity of an element at state `y`, `τ` into the step.
-    #[inline]
-    fn rel(&self, e: &Element, y: &[f64; NY], inp: &Inputs, tau: f64) -> (f64, f64) {
+    /// Relative displacement and velocity of element `idx` at state `y`, `τ` into the step.
+    #[inline(always)]
+    fn rel(&self, idx: usize, y: &[f64; NY], inp: &Inputs, tau: f64) -> (f64, f64) {
+        let e = &self.elems[idx];
+        let (mu, ml) = (self.upper_dofs[idx], self.lower_dofs[idx]);
         let q = &y[..NMAX];
         let v = &y[NMAX..2 * NMAX];
-        let mut d = e.upper.dot(q) - e.lower.dot(q);
-        let mut dv = e.upper.dot(v) - e.lower.dot(v);
+        let mut d = sparse_dot(&e.upper.c, mu, q) - sparse_dot(&e.lower.c, ml, q);
+        let mut dv = sparse_dot(&e.upper.c, mu, v) - sparse_dot(&e.lower.c, ml, v);
         if let Some(r) = e.lower.road {
             let r = r as usize;
             d -= inp.z_road[r] + inp.dz_road[r] * tau;
@@ -220,17 +252,33 @@ impl Mech {
         }
     }
 
-    /// State derivative. `dy[NMAX..2NMAX]` are the accelerations.
-    #[inline]
-    fn deriv(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
-        let n = self.n;
+    /// State derivative. `dy[NMAX..2NMAX]` are the accelerations. With `record`, the
+    /// state of every element is kept (the plant's metrics need the tyre forces at exactly
+    /// this state, and recomputing them would cost a sixth of a sub-step).
+    #[inline(always)]
+    fn deriv(
+        &self,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        dy: &mut [f64; NY],
+        mut record: Option<&mut [ElementState; EMAX]>,
+    ) {
         let mut gen = [0.0; NMAX];
         let (mut p_road, mut p_ext, mut p_diss) = (0.0, 0.0, 0.0);
         for (idx, e) in self.elems[..self.ne].iter().enumerate() {
-            let (d, v) = self.rel(e, y, inp, tau);
+            let (d, v) = self.rel(idx, y, inp, tau);
             let s = self.element_state(idx, d, v, inp);
-            for i in 0..n {
+            // Only the DOFs the element touches: elsewhere the dense loop added `f·0`,
+            // which leaves the sum unchanged.
+            let mut m = (self.upper_dofs[idx] | self.lower_dofs[idx]) & ((1u8 << NMAX) - 1);
+            while m != 0 {
+                let i = m.trailing_zeros() as usize;
                 gen[i] += s.f * (e.upper.c[i] - e.lower.c[i]);
+                m &= m - 1;
+            }
+            if let Some(r) = record.as_deref_mut() {
+                r[idx] = s;
             }
             if let Some(r) = e.lower.road {
                 p_road += s.f * inp.dz_road[r as usize];
@@ -250,7 +298,7 @@ impl Mech {
     /// Accelerations at state `y` with the inputs `inp` at the end of the step (`τ = h`).
     pub fn accelerations(&self, y: &[f64; NY], inp: &Inputs, tau: f64) -> [f64; NMAX] {
         let mut dy = [0.0; NY];
-        self.deriv(y, inp, tau, &mut dy);
+        self.deriv(y, inp, tau, &mut dy, None);
         let mut a = [0.0; NMAX];
         a.copy_from_slice(&dy[NMAX..2 * NMAX]);
         a
@@ -260,27 +308,45 @@ impl Mech {
     /// accelerations).
     #[inline]
     pub fn derivative(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
-        self.deriv(y, inp, tau, dy)
+        self.deriv(y, inp, tau, dy, None)
+    }
+
+    /// [`Mech::derivative`], keeping the state of every element at `y` in `elements`.
+    #[inline]
+    pub fn derivative_recording(
+        &self,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        dy: &mut [f64; NY],
+        elements: &mut [ElementState; EMAX],
+    ) {
+        self.deriv(y, inp, tau, dy, Some(elements))
     }
 
     /// One classical RK4 step of length `hs` from `τ`, with `k1 = f(y, τ)` given (the
     /// caller has it: it is the derivative at the end of the previous sub-step, which the
     /// outputs need anyway — this saves one of five evaluations per sub-step).
+    ///
+    /// Written here rather than taken from an ODE crate (ode_solvers, etc.): it is twenty
+    /// lines, and a crate's stepper evaluates `k1` itself, cannot hand back the element
+    /// forces of its last evaluation (which the metrics reuse), and would tie the FMU
+    /// state's byte image to its types.
     pub fn rk4_substep(&self, y: &mut [f64; NY], inp: &Inputs, tau: f64, hs: f64, k1: &[f64; NY]) {
         let (mut k2, mut k3, mut k4) = ([0.0; NY], [0.0; NY], [0.0; NY]);
         let mut tmp = [0.0; NY];
         for i in 0..NY {
             tmp[i] = y[i] + 0.5 * hs * k1[i];
         }
-        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k2);
+        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k2, None);
         for i in 0..NY {
             tmp[i] = y[i] + 0.5 * hs * k2[i];
         }
-        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k3);
+        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k3, None);
         for i in 0..NY {
             tmp[i] = y[i] + hs * k3[i];
         }
-        self.deriv(&tmp, inp, tau + hs, &mut k4);
+        self.deriv(&tmp, inp, tau + hs, &mut k4, None);
         for i in 0..NY {
             y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
         }
@@ -294,14 +360,14 @@ impl Mech {
         let mut k1 = [0.0; NY];
         for s in 0..nsub {
             let tau = tau0 + s as f64 * hs;
-            self.deriv(y, inp, tau, &mut k1);
+            self.deriv(y, inp, tau, &mut k1, None);
             self.rk4_substep(y, inp, tau, hs, &k1);
         }
     }
 
     /// State of element `idx` at `y` (`τ` into the step).
     pub fn element_at(&self, idx: usize, y: &[f64; NY], inp: &Inputs, tau: f64) -> ElementState {
-        let (d, v) = self.rel(&self.elems[idx], y, inp, tau);
+        let (d, v) = self.rel(idx, y, inp, tau);
         self.element_state(idx, d, v, inp)
     }
 
@@ -345,23 +411,54 @@ impl Mech {
         k
     }
 
+    /// `K` of the `n` DOFs as a nalgebra matrix (the analyses below run once at
+    /// initialization; the per-step code stays on fixed arrays).
+    fn stiffness_matrix(&self) -> DMatrix<f64> {
+        let k = self.stiffness();
+        DMatrix::from_fn(self.n, self.n, |i, j| k[i][j])
+    }
+
     /// Solve the static equilibrium `K q_s = g` and store each element's static force as
     /// its `preload` (tyre static load, static spring force). Works for statically
     /// indeterminate layouts (full car, articulated truck) because it uses the stiffnesses.
+    ///
+    /// `K` is symmetric; it restrains every DOF exactly when it is positive definite, which
+    /// its eigenvalues tell with a tolerance relative to the largest (a nearly free DOF
+    /// would otherwise give a huge, meaningless static deflection); the solve itself is a
+    /// Cholesky factorization. Non-finite parameters are refused before any factorization.
     pub fn solve_static(&mut self) -> Result<(), String> {
         let n = self.n;
-        let k = self.stiffness();
-        let mut a = [[0.0; NMAX]; NMAX];
-        let mut b = [0.0; NMAX];
-        for i in 0..n {
-            a[i][..n].copy_from_slice(&k[i][..n]);
-            b[i] = self.gravity[i];
+        let k = self.stiffness_matrix();
+        let g = DVector::from_fn(n, |i, _| self.gravity[i]);
+        if !(k.iter().all(|x| x.is_finite()) && g.iter().all(|x| x.is_finite())) {
+            return Err("stiffness or weight not finite (check the masses and stiffnesses)".into());
         }
-        let x = solve(&mut a, &mut b, n)
-            .ok_or("the springs do not restrain every degree of freedom (singular stiffness)")?;
-        self.q_static = x;
+        const SINGULAR: &str =
+            "the springs do not restrain every degree of freedom (singular stiffness)";
+        let ev = k
+            .clone()
+            .try_symmetric_eigen(f64::EPSILON, 10_000)
+            .ok_or("stiffness eigenvalues did not converge")?
+            .eigenvalues;
+        let (lo, hi) = ev.iter().fold((f64::INFINITY, 0.0f64), |(lo, hi), &e| {
+            (lo.min(e), hi.max(e.abs()))
+        });
+        // (false for a NaN eigenvalue as well)
+        let restrained = lo > 1e-13 * hi;
+        if !restrained {
+            return Err(SINGULAR.into());
+        }
+        let x = k.cholesky().ok_or(SINGULAR)?.solve(&g);
+        let mut q = [0.0; NMAX];
+        for i in 0..n {
+            q[i] = x[i];
+        }
+        if !q.iter().all(|x| x.is_finite()) {
+            return Err(SINGULAR.into());
+        }
+        self.q_static = q;
         for e in self.elems[..self.ne].iter_mut() {
-            let d = e.upper.dot(&x) - e.lower.dot(&x);
+            let d = e.upper.dot(&q) - e.lower.dot(&q);
             e.preload = -e.k * d;
         }
         Ok(())
@@ -375,161 +472,79 @@ impl Mech {
         for i in 0..self.n {
             e += 0.5 * self.mass[i] * y[NMAX + i] * y[NMAX + i];
         }
-        for el in &self.elems[..self.ne] {
-            let (d, _) = self.rel(el, y, inp, tau);
+        for (idx, el) in self.elems[..self.ne].iter().enumerate() {
+            let (d, _) = self.rel(idx, y, inp, tau);
             e += 0.5 * el.k * d * d;
         }
         e
     }
 
-    /// Undamped natural frequencies [Hz] from M and K, ascending.
+    /// Undamped natural frequencies [Hz] from M and K, ascending: the eigenvalues of the
+    /// symmetric `M^-1/2 K M^-1/2` (M is diagonal). NaN where they cannot be computed
+    /// (non-finite parameters); [`Mech::solve_static`] refuses those first.
     pub fn natural_frequencies(&self) -> [f64; NMAX] {
         let n = self.n;
         let k = self.stiffness();
-        let mut a = [[0.0; NMAX]; NMAX];
-        for i in 0..n {
-            for j in 0..n {
-                a[i][j] = k[i][j] / (self.mass[i] * self.mass[j]).sqrt();
-            }
+        let a = DMatrix::from_fn(n, n, |i, j| k[i][j] / (self.mass[i] * self.mass[j]).sqrt());
+        let mut f = [f64::NAN; NMAX];
+        if !a.iter().all(|x| x.is_finite()) {
+            return f;
         }
-        let mut ev = jacobi_eigenvalues(&mut a, n);
-        ev[..n].sort_by(|x, y| x.partial_cmp(y).unwrap());
-        let mut f = [0.0; NMAX];
+        let Some(eigen) = a.try_symmetric_eigen(f64::EPSILON, 10_000) else {
+            return f;
+        };
+        let mut ev = [0.0; NMAX];
+        ev[..n].copy_from_slice(eigen.eigenvalues.as_slice());
+        ev[..n].sort_by(f64::total_cmp);
         for i in 0..n {
             f[i] = ev[i].max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
+        }
+        for x in f[n..].iter_mut() {
+            *x = 0.0;
         }
         f
     }
 
     /// Complex frequency response of the DOFs to a unit sinusoidal height of road input
     /// `road` (linear system: mean damping, no lift-off): solves
-    /// `(K − ω²M + jωC) X = Σ_{e on road} (k_e + jωc_e)(a_e − b_e)`.
-    pub fn frequency_response(&self, omega: f64, road: usize) -> [(f64, f64); NMAX] {
+    /// `(K − ω²M + jωC) X = Σ_{e on road} (k_e + jωc_e)(a_e − b_e)` by a complex LU
+    /// factorization. `None` if the dynamic stiffness is singular or not finite.
+    pub fn frequency_response(&self, omega: f64, road: usize) -> Option<[(f64, f64); NMAX]> {
         let n = self.n;
         let k = self.stiffness();
         let c = self.damping();
-        let mut re = [[0.0; NMAX]; NMAX];
-        let mut im = [[0.0; NMAX]; NMAX];
-        for i in 0..n {
-            for j in 0..n {
-                re[i][j] = k[i][j];
-                im[i][j] = omega * c[i][j];
-            }
-            re[i][i] -= omega * omega * self.mass[i];
-        }
-        let (mut br, mut bi) = ([0.0; NMAX], [0.0; NMAX]);
+        let a = DMatrix::from_fn(n, n, |i, j| {
+            let mass = if i == j {
+                omega * omega * self.mass[i]
+            } else {
+                0.0
+            };
+            Complex::new(k[i][j] - mass, omega * c[i][j])
+        });
+        let mut b = DVector::from_element(n, Complex::new(0.0, 0.0));
         for e in &self.elems[..self.ne] {
             if e.lower.road == Some(road as u8) {
                 let cm = 0.5 * (e.c_bound + e.c_rebound);
                 for i in 0..n {
                     let ai = e.upper.c[i] - e.lower.c[i];
-                    br[i] += e.k * ai;
-                    bi[i] += omega * cm * ai;
+                    b[i] += Complex::new(e.k * ai, omega * cm * ai);
                 }
             }
         }
-        // Real 2n×2n form of the complex system.
-        let mut a = [[0.0; 2 * NMAX]; 2 * NMAX];
-        let mut b = [0.0; 2 * NMAX];
-        for i in 0..n {
-            for j in 0..n {
-                a[i][j] = re[i][j];
-                a[i][n + j] = -im[i][j];
-                a[n + i][j] = im[i][j];
-                a[n + i][n + j] = re[i][j];
-            }
-            b[i] = br[i];
-            b[n + i] = bi[i];
-        }
-        let x = solve(&mut a, &mut b, 2 * n).expect("singular dynamic stiffness");
-        let mut out = [(0.0, 0.0); NMAX];
-        for i in 0..n {
-            out[i] = (x[i], x[n + i]);
-        }
-        out
-    }
-}
-
-/// Gaussian elimination with partial pivoting on the leading `n×n` block.
-pub fn solve<const M: usize>(
-    a: &mut [[f64; M]; M],
-    b: &mut [f64; M],
-    n: usize,
-) -> Option<[f64; M]> {
-    let scale = (0..n)
-        .flat_map(|i| (0..n).map(move |j| (i, j)))
-        .map(|(i, j)| a[i][j].abs())
-        .fold(0.0, f64::max);
-    for col in 0..n {
-        let p = (col..n).max_by(|&i, &j| a[i][col].abs().partial_cmp(&a[j][col].abs()).unwrap())?;
-        if a[p][col].abs() <= 1e-13 * scale {
+        if !(a
+            .iter()
+            .chain(b.iter())
+            .all(|z| z.re.is_finite() && z.im.is_finite()))
+        {
             return None;
         }
-        a.swap(col, p);
-        b.swap(col, p);
-        for r in col + 1..n {
-            let f = a[r][col] / a[col][col];
-            for c in col..n {
-                a[r][c] -= f * a[col][c];
-            }
-            b[r] -= f * b[col];
-        }
-    }
-    let mut x = [0.0; M];
-    for i in (0..n).rev() {
-        let mut s = b[i];
-        for j in i + 1..n {
-            s -= a[i][j] * x[j];
-        }
-        x[i] = s / a[i][i];
-    }
-    Some(x)
-}
-
-/// Eigenvalues of a symmetric matrix (cyclic Jacobi rotations), leading `n×n` block.
-pub fn jacobi_eigenvalues(a: &mut [[f64; NMAX]; NMAX], n: usize) -> [f64; NMAX] {
-    for _sweep in 0..100 {
-        let mut off = 0.0;
-        let mut diag = 0.0;
+        let x = a.lu().solve(&b)?;
+        let mut out = [(0.0, 0.0); NMAX];
         for i in 0..n {
-            diag += a[i][i] * a[i][i];
-            for j in 0..n {
-                if i != j {
-                    off += a[i][j] * a[i][j];
-                }
-            }
+            out[i] = (x[i].re, x[i].im);
         }
-        if off <= 1e-30 * diag {
-            break;
-        }
-        for p in 0..n {
-            for q in p + 1..n {
-                if a[p][q] == 0.0 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..n {
-                    let akp = a[k][p];
-                    let akq = a[k][q];
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..n {
-                    let apk = a[p][k];
-                    let aqk = a[q][k];
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-            }
-        }
+        out.iter()
+            .all(|z| z.0.is_finite() && z.1.is_finite())
+            .then_some(out)
     }
-    let mut ev = [0.0; NMAX];
-    for i in 0..n {
-        ev[i] = a[i][i];
-    }
-    ev
 }

@@ -14,7 +14,7 @@ use fmi_cs::{Describe, Experiment, Model, Var};
 use profile::{Profile, RoadSignal};
 use rng::{SplitMix64, STREAM_NOISE, STREAM_SPATIAL};
 use serde::{Deserialize, Serialize};
-use spectral::{Harmonics, Spacing};
+use spectral::{Harmonics, Rotor, Spacing};
 
 /// The profile names accepted by the `profile` parameter.
 pub const PROFILES: &[&str] = &[
@@ -208,6 +208,7 @@ impl Road {
                 };
                 rms = h.variance().sqrt();
                 Profile::SpatialHarmonics {
+                    rotor: Rotor::new(h.len()),
                     h,
                     fade: self.fade_in,
                 }
@@ -310,6 +311,7 @@ impl Road {
                 );
                 rms = h.variance().sqrt();
                 Profile::TimeHarmonics {
+                    rotor: Rotor::new(h.len()),
                     h,
                     fade: self.noise_fade_in,
                     t_start: self.t_start,
@@ -334,7 +336,7 @@ impl Road {
     }
 
     fn set_outputs(&mut self, t: f64) {
-        let (z, dz) = self.signal.eval(t);
+        let (z, dz) = self.signal.advance(t);
         self.z_road = z;
         self.dz_road = dz;
         self.x = self.signal.x(t);
