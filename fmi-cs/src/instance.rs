@@ -535,7 +535,20 @@ impl<M: Model> Slave for Instance<M> {
             model_description::VarType::Integer,
             vr,
             values,
-            |inst, v, x| inst.check_range("fmi2SetInteger", v, x as f64),
+            |inst, v, x| {
+                // A selector's value must name one of its items; the message lists them all,
+                // which a bare "above its maximum" would not.
+                if let Some(sel) = v.selector {
+                    if sel.item(x).is_none() {
+                        return Err(rejected(format!(
+                            "fmi2SetInteger: value {x} for '{}' is not one of its items: {}",
+                            v.name,
+                            sel.listing()
+                        )));
+                    }
+                }
+                inst.check_range("fmi2SetInteger", v, x as f64)
+            },
             |m, v, x| {
                 if let Access::Integer(_, Some(set)) = v.access {
                     set(m, x)

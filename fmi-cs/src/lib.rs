@@ -26,7 +26,7 @@ pub mod testing;
 pub mod types;
 
 pub use instance::State;
-pub use model_description::{self, Describe, Experiment, Var};
+pub use model_description::{self, Describe, Experiment, Item, Selector, Var};
 
 /// The physics side of an FMU. Inputs and parameters arrive through the setters of the
 /// variable table; the layer guarantees they are finite and within their declared range.

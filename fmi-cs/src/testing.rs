@@ -707,6 +707,31 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
             }
         }
     }
+    // A selector takes only its items: the error names the variable and lists them.
+    for (i, v) in M::VARIABLES.iter().enumerate() {
+        if let Some(sel) = v.selector {
+            let first = format!("1 = {}", sel.items[0].name);
+            for bad in [0, sel.items.len() as i32 + 1, -1, i32::MAX] {
+                let status = fresh.set_integers(&[i as u32], &[bad]);
+                let texts = fresh.log.texts();
+                assert_eq!(status, fmi2Error, "{}: {bad} accepted", v.name);
+                assert!(
+                    texts.contains(v.name) && texts.contains(&first),
+                    "{}: the refusal of {bad} should name it and list its items: {texts}",
+                    v.name
+                );
+            }
+            for value in 1..=sel.items.len() as i32 {
+                assert_eq!(fresh.set_integers(&[i as u32], &[value]), fmi2OK);
+            }
+            if let Access::Integer(get, _) = v.access {
+                assert_eq!(
+                    fresh.set_integers(&[i as u32], &[get(&M::default())]),
+                    fmi2OK
+                );
+            }
+        }
+    }
     // All those rejections left it usable.
     fresh.initialize();
     assert_eq!(fresh.step(0.0, 1e-3), fmi2OK);
@@ -790,13 +815,17 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
     let Some((name, value)) = &fixture.refused_by_initialize else {
         return;
     };
+    // On top of the fixture's setup (the refused value may be one the set-up profile or
+    // mode uses).
     let inst = Instance::new(lib, &model_description::guid::<M>());
-    assert_eq!(
-        set_value::<M>(&inst, name, value),
-        fmi2OK,
-        "{}",
-        inst.log.texts()
-    );
+    for (setup_name, setup_value) in fixture.setup.iter().chain([(*name, value.clone())].iter()) {
+        assert_eq!(
+            set_value::<M>(&inst, setup_name, setup_value),
+            fmi2OK,
+            "{}",
+            inst.log.texts()
+        );
+    }
     assert_eq!(inst.setup(0.0, None), fmi2OK);
     assert_eq!(inst.enter_init(), fmi2OK);
     expect_error(&inst, inst.exit_init(), name);

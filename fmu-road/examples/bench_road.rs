@@ -90,7 +90,7 @@ fn kernel() {
 fn main() {
     kernel();
     let p = |name: &str| Road {
-        profile: name.into(),
+        profile: fmu_road::profile(name),
         ..Road::default()
     };
     bench("iso8608 (400 harmonics, default)", p("iso8608"));
@@ -123,7 +123,10 @@ fn c_abi() {
     let outputs = real_outputs::<Road>();
     for profile in ["iso8608", "double_bump"] {
         let inst = Instance::new(&lib, &guid);
-        assert_eq!(inst.set_string(vr::<Road>("profile"), profile), 0);
+        assert_eq!(
+            inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile(profile)]),
+            0
+        );
         inst.initialize();
         let ns = c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
         println!(

@@ -14,8 +14,8 @@ fn main() {
     };
     let number = |s: &str| s.parse::<f64>().expect("a number");
     let mut road = Road {
-        profile: profile.clone(),
-        iso_class: class.clone(),
+        profile: fmu_road::profile(profile),
+        iso_class: fmu_road::iso_class(class),
         speed: number(speed),
         seed: seed.parse().expect("an integer seed"),
         offset: number(offset),

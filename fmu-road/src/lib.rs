@@ -10,32 +10,127 @@ pub mod profile;
 pub mod rng;
 pub mod spectral;
 
-use fmi_cs::{Describe, Experiment, Model, Var};
+use fmi_cs::{Describe, Experiment, Item, Model, Selector, Var};
 use profile::{Profile, RoadSignal};
 use rng::{SplitMix64, STREAM_NOISE, STREAM_SPATIAL};
 use serde::{Deserialize, Serialize};
 use spectral::{Harmonics, Spacing};
 
-/// The profile names accepted by the `profile` parameter.
-pub const PROFILES: &[&str] = &[
-    "flat",
-    "iso8608",
-    "iso8608_filter",
-    "wong",
-    "bump",
-    "pothole",
-    "double_bump",
-    "sine",
-    "step",
-    "sweep",
-    "pulse",
-    "noise",
-];
+/// The choices of the `profile` parameter (an Integer: 1 = flat, 2 = iso8608, ...; see
+/// [`fmi_cs::Selector`] for why not a String or an FMI Enumeration).
+pub const PROFILE: Selector = Selector {
+    type_name: "RoadProfile",
+    items: &[
+        Item {
+            name: "flat",
+            description: "z = 0",
+        },
+        Item {
+            name: "iso8608",
+            description: "ISO 8608 class, harmonic superposition in distance",
+        },
+        Item {
+            name: "iso8608_filter",
+            description: "ISO 8608 class, first-order forming filter in time",
+        },
+        Item {
+            name: "wong",
+            description: "PSD Csp*n^-N, n in cycles/m",
+        },
+        Item {
+            name: "bump",
+            description: "cosine bump",
+        },
+        Item {
+            name: "pothole",
+            description: "cosine pothole",
+        },
+        Item {
+            name: "double_bump",
+            description: "two cosine bumps, fixed in distance",
+        },
+        Item {
+            name: "sine",
+            description: "",
+        },
+        Item {
+            name: "step",
+            description: "",
+        },
+        Item {
+            name: "sweep",
+            description: "swept sine",
+        },
+        Item {
+            name: "pulse",
+            description: "raised-cosine pulse",
+        },
+        Item {
+            name: "noise",
+            description: "band-limited white noise",
+        },
+    ],
+};
+
+/// The choices of the `iso8608.class` parameter: ISO 8608 classes A..H (1 = A, ..., 8 = H).
+pub const ISO_CLASS: Selector = Selector {
+    type_name: "Iso8608Class",
+    items: &[
+        Item {
+            name: "A",
+            description: "Gd(n0) = 16e-6 m3",
+        },
+        Item {
+            name: "B",
+            description: "Gd(n0) = 64e-6 m3",
+        },
+        Item {
+            name: "C",
+            description: "Gd(n0) = 256e-6 m3",
+        },
+        Item {
+            name: "D",
+            description: "Gd(n0) = 1024e-6 m3",
+        },
+        Item {
+            name: "E",
+            description: "Gd(n0) = 4096e-6 m3",
+        },
+        Item {
+            name: "F",
+            description: "Gd(n0) = 16384e-6 m3",
+        },
+        Item {
+            name: "G",
+            description: "Gd(n0) = 65536e-6 m3",
+        },
+        Item {
+            name: "H",
+            description: "Gd(n0) = 262144e-6 m3",
+        },
+    ],
+};
+
+/// The value of profile `name` (panics on a name that is not an item: for code and tests
+/// that name profiles literally).
+pub fn profile(name: &str) -> i32 {
+    PROFILE
+        .value_of(name)
+        .unwrap_or_else(|| panic!("no road profile '{name}'"))
+}
+
+/// The value of ISO 8608 class `name` ("A".."H"); panics otherwise.
+pub fn iso_class(name: &str) -> i32 {
+    ISO_CLASS
+        .value_of(name)
+        .unwrap_or_else(|| panic!("no ISO 8608 class '{name}'"))
+}
 
 #[derive(Debug, Clone, Serialize, Deserialize, PartialEq)]
 pub struct Road {
     // --- parameters -------------------------------------------------------------------
-    pub profile: String,
+    /// An item of [`PROFILE`].
+    pub profile: i32,
     pub speed: f64,
     pub offset: f64,
     pub seed: i32,
@@ -43,7 +138,8 @@ pub struct Road {
     pub n_min: f64,
     pub n_max: f64,
     pub fade_in: f64,
-    pub iso_class: String,
+    /// An item of [`ISO_CLASS`].
+    pub iso_class: i32,
     pub wong_csp: f64,
     pub wong_n: f64,
     pub bump_height: f64,
@@ -78,7 +174,7 @@ pub struct Road {
 impl Default for Road {
     fn default() -> Self {
         Road {
-            profile: "flat".into(),
+            profile: 1,
             speed: 20.0,
             offset: 0.0,
             seed: 1,
@@ -86,7 +182,7 @@ impl Default for Road {
             n_min: 0.011,
             n_max: 10.0,
             fade_in: 5.0,
-            iso_class: "B".into(),
+            iso_class: 2,
             wong_csp: iso8608::WONG_SMOOTH_HIGHWAY.0,
             wong_n: iso8608::WONG_SMOOTH_HIGHWAY.1,
             bump_height: 0.008,
@@ -164,12 +260,16 @@ impl Road {
     }
 
     fn class_gd(&self) -> Result<f64, String> {
-        iso8608::class_gd_n0(&self.iso_class).ok_or_else(|| {
-            format!(
-                "parameter 'iso8608.class' = \"{}\": must be one of \"A\"..\"H\"",
-                self.iso_class
-            )
-        })
+        ISO_CLASS
+            .item(self.iso_class)
+            .and_then(|it| iso8608::class_gd_n0(it.name))
+            .ok_or_else(|| {
+                format!(
+                    "parameter 'iso8608.class' = {}: not one of its items: {}",
+                    self.iso_class,
+                    ISO_CLASS.listing()
+                )
+            })
     }
 
     /// Check the parameters the selected profile uses and build its signal.
@@ -178,12 +278,21 @@ impl Road {
         finite("offset", self.offset)?;
         let mut gd_n0 = 0.0;
         let mut rms = 0.0;
-        let profile = match self.profile.as_str() {
+        // fmi2SetInteger accepts only items; a value from elsewhere (plain Rust, a state) is
+        // checked here as well.
+        let Some(selected) = PROFILE.item(self.profile) else {
+            return Err(format!(
+                "parameter 'profile' = {}: not one of its items: {}",
+                self.profile,
+                PROFILE.listing()
+            ));
+        };
+        let profile = match selected.name {
             "flat" => Profile::Flat,
             "iso8608" | "wong" => {
                 let n = self.check_harmonic_band()?;
                 let mut rng = SplitMix64::new(self.seed, STREAM_SPATIAL);
-                let h = if self.profile == "iso8608" {
+                let h = if selected.name == "iso8608" {
                     gd_n0 = self.class_gd()?;
                     Harmonics::new(
                         self.n_min,
@@ -224,7 +333,7 @@ impl Road {
                 positive("bump.width", self.bump_width)?;
                 finite("bump.start", self.bump_start)?;
                 // eq. (7.13): a > 0 pothole, a < 0 bump
-                let a = if self.profile == "bump" {
+                let a = if selected.name == "bump" {
                     -self.bump_height
                 } else {
                     self.bump_height
@@ -315,12 +424,7 @@ impl Road {
                     t_start: self.t_start,
                 }
             }
-            other => {
-                return Err(format!(
-                    "parameter 'profile' = \"{other}\": unknown profile, expected one of {}",
-                    PROFILES.join(", ")
-                ))
-            }
+            other => unreachable!("item '{other}' of PROFILE has no case"),
         };
         Ok((
             RoadSignal {
@@ -353,15 +457,12 @@ impl Describe for Road {
         step_size: 1e-3,
     };
     const VARIABLES: &'static [Var<Self>] = &[
-        Var::<Self>::string_parameter(
+        Var::<Self>::selector_parameter(
             "profile",
-            "Road profile: flat | iso8608 (ISO 8608 class, harmonic superposition in \
-             distance) | iso8608_filter (ISO 8608 class, first-order forming filter in time, \
-             seed 004 eq. 3) | wong (Csp*n^-N, n in cycles/m) | bump | pothole (cosine, seed \
-             001 eq. 7.13) | double_bump (seed 000 eq. 12, fixed in distance) | sine | step | \
-             sweep | pulse (raised cosine) | noise (band-limited white noise)",
-            |m| m.profile.as_str(),
-            |m, s| m.profile = s.to_string(),
+            &PROFILE,
+            "Road profile (an Integer: the item's number).",
+            |m| m.profile,
+            |m, x| m.profile = x,
         ),
         Var::<Self>::parameter(
             "speed",
@@ -417,11 +518,13 @@ impl Describe for Road {
             |m, x| m.fade_in = x,
         )
         .min(0.0),
-        Var::<Self>::string_parameter(
+        Var::<Self>::selector_parameter(
             "iso8608.class",
-            "ISO 8608 road class \"A\"..\"H\" (Gd(n0) = 16e-6 * 4^k m3, n0 = 0.1 cycles/m)",
-            |m| m.iso_class.as_str(),
-            |m, s| m.iso_class = s.to_string(),
+            &ISO_CLASS,
+            "ISO 8608 road class of iso8608 and iso8608_filter (an Integer: the item's \
+             number); Gd(n0) at n0 = 0.1 cycles/m.",
+            |m| m.iso_class,
+            |m, x| m.iso_class = x,
         ),
         Var::<Self>::calculated_parameter(
             "iso8608.Gd_n0",

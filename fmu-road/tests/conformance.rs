@@ -5,8 +5,10 @@ use fmu_road::Road;
 
 fn fixture() -> Fixture {
     Fixture {
-        refused_by_initialize: Some(("profile", Value::String("no_such_profile"))),
-        setup: vec![("profile", Value::String("sine"))],
+        // A profile that is no item is refused by fmi2SetInteger already (the suite checks
+        // every selector); a parameter of the chosen profile is checked at initialization.
+        refused_by_initialize: Some(("sine.frequency", Value::Real(0.0))),
+        setup: vec![("profile", Value::Integer(fmu_road::profile("sine")))],
         inputs: vec![],
     }
 }

@@ -2,7 +2,7 @@
 //! A counting global allocator, in its own test binary with a single test.
 
 use fmi_cs::Model;
-use fmu_road::{Road, PROFILES};
+use fmu_road::{Road, PROFILE};
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
@@ -29,9 +29,9 @@ static GLOBAL: Counting = Counting;
 
 #[test]
 fn do_step_does_not_allocate() {
-    for p in PROFILES {
+    for p in PROFILE.items.iter().map(|it| it.name) {
         let mut r = Road {
-            profile: p.to_string(),
+            profile: fmu_road::profile(p),
             offset: 1.0,
             ..Road::default()
         };
@@ -54,7 +54,7 @@ fn do_step_does_not_allocate() {
     // the counter works: initialize of a harmonic road does allocate
     let before = ALLOCATIONS.load(Ordering::SeqCst);
     let mut r = Road {
-        profile: "iso8608".into(),
+        profile: fmu_road::profile("iso8608"),
         ..Road::default()
     };
     r.initialize(0.0).unwrap();

@@ -1,14 +1,19 @@
 //! Road FMU, model level: spectra, delayed copies, closed forms, determinism, bad parameters.
 
 use fmi_cs::{model_description, Model};
-use fmu_road::{iso8608, Road, PROFILES};
+use fmu_road::{iso8608, Road, PROFILE};
 use std::f64::consts::{PI, TAU};
 
 fn road(profile: &str) -> Road {
     Road {
-        profile: profile.into(),
+        profile: fmu_road::profile(profile),
         ..Road::default()
     }
+}
+
+/// Every profile name, in item order.
+fn profiles() -> impl Iterator<Item = &'static str> {
+    PROFILE.items.iter().map(|it| it.name)
 }
 
 fn init(mut r: Road) -> Road {
@@ -117,7 +122,7 @@ fn iso8608_psd_matches_gd_per_octave_band() {
         speed: 1.0,
         fade_in: 0.0,
         seed: 7,
-        iso_class: "C".into(),
+        iso_class: fmu_road::iso_class("C"),
         ..road("iso8608")
     });
     let gd = iso8608::class_gd_n0("C").unwrap();
@@ -414,7 +419,7 @@ fn closed_forms_through_the_model() {
 #[test]
 fn dz_road_is_the_derivative_of_z_road_for_every_profile() {
     let d = 1e-7;
-    for p in PROFILES.iter().filter(|p| **p != "iso8608_filter") {
+    for p in profiles().filter(|p| *p != "iso8608_filter") {
         let r = init(Road {
             speed: 13.0,
             offset: 0.7,
@@ -491,7 +496,7 @@ fn same_seed_bit_identical_different_seed_different() {
 
 #[test]
 fn initialize_is_idempotent_and_state_round_trips() {
-    for p in PROFILES {
+    for p in profiles() {
         let mut r = road(p);
         r.initialize(0.0).unwrap();
         let first = r.clone();
@@ -557,14 +562,10 @@ fn bad_parameters_are_refused_naming_the_parameter() {
         ("iso8608", |r| r.speed = -1.0, "'speed'"),
         ("flat", |r| r.speed = f64::NAN, "'speed'"),
         ("flat", |r| r.offset = f64::INFINITY, "'offset'"),
-        ("gravel", |_| {}, "'profile'"),
-        ("", |_| {}, "'profile'"),
-        ("iso8608", |r| r.iso_class = "I".into(), "'iso8608.class'"),
-        (
-            "iso8608_filter",
-            |r| r.iso_class = "b".into(),
-            "'iso8608.class'",
-        ),
+        ("flat", |r| r.profile = 0, "'profile'"),
+        ("flat", |r| r.profile = 13, "'profile'"),
+        ("iso8608", |r| r.iso_class = 9, "'iso8608.class'"),
+        ("iso8608_filter", |r| r.iso_class = 0, "'iso8608.class'"),
         ("iso8608", |r| r.harmonics = 0, "'random.harmonics'"),
         ("noise", |r| r.harmonics = -5, "'random.harmonics'"),
         ("iso8608", |r| r.n_min = 0.0, "'random.n_min'"),
@@ -617,8 +618,8 @@ fn variable_table_is_conformant() {
     ] {
         assert!(xml.contains(&format!("name=\"{name}\"")), "{name} missing");
     }
-    // every profile of PROFILES initializes with the defaults
-    for p in PROFILES {
+    // every profile initializes with the defaults
+    for p in profiles() {
         init(road(p));
     }
 }

@@ -17,7 +17,7 @@ pub(crate) struct Row {
     pub unit: &'static str,
     pub start: String,
     pub range: String,
-    pub description: &'static str,
+    pub description: std::borrow::Cow<'static, str>,
 }
 
 pub(crate) fn rows<M: Describe>() -> Vec<Row> {
@@ -28,7 +28,15 @@ pub(crate) fn rows<M: Describe>() -> Vec<Row> {
         .map(|(vr, v): (usize, &Var<M>)| {
             let (type_name, start) = match &v.access {
                 Access::Real(get, _) => ("Real", format_real(get(&model))),
-                Access::Integer(get, _) => ("Integer", get(&model).to_string()),
+                // A selector shows its item: "1 (flat)"; its items are in the description.
+                Access::Integer(get, _) => match v.selector {
+                    Some(sel) => {
+                        let value = get(&model);
+                        let name = sel.item(value).map_or("?", |it| it.name);
+                        ("Integer (selector)", format!("{value} ({name})"))
+                    }
+                    None => ("Integer", get(&model).to_string()),
+                },
                 Access::Boolean(get, _) => ("Boolean", get(&model).to_string()),
                 Access::String(get, _) => ("String", format!("\"{}\"", get(&model))),
             };
@@ -56,7 +64,7 @@ pub(crate) fn rows<M: Describe>() -> Vec<Row> {
                 unit: v.unit,
                 start: if v.has_start() { start } else { String::new() },
                 range,
-                description: v.description,
+                description: v.description_text(),
             }
         })
         .collect()
@@ -91,7 +99,7 @@ pub fn documentation_html<M: Describe>() -> String {
             escape(r.unit),
             escape(&r.start),
             escape(&r.range),
-            escape(r.description)
+            escape(&r.description)
         ));
     }
     out.push_str("</table>\n</body>\n</html>\n");

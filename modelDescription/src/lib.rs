@@ -10,7 +10,9 @@ mod var;
 mod xml;
 
 pub use html::{documentation_html, variables_markdown};
-pub use var::{is_legal_combination, Access, Causality, Initial, Var, VarType, Variability};
+pub use var::{
+    is_legal_combination, Access, Causality, Initial, Item, Selector, Var, VarType, Variability,
+};
 pub use xml::model_description_xml;
 
 /// The experiment an importer gets by default (FMI `DefaultExperiment`).
@@ -130,6 +132,9 @@ pub fn table_problems<M: Describe>() -> Vec<String> {
                 v.name
             ));
         }
+        if let Some(sel) = v.selector {
+            problems.extend(selector_problems(v, sel));
+        }
         if let (Some(lo), Some(hi)) = (v.min, v.max) {
             if lo > hi {
                 problems.push(format!("'{}': min {lo} > max {hi}", v.name));
@@ -149,6 +154,52 @@ pub fn table_problems<M: Describe>() -> Vec<String> {
                     problems.push(format!("'{}': start value {x} outside [min, max]", v.name));
                 }
             }
+        }
+    }
+    problems
+}
+
+/// A selector is an Integer parameter whose range is exactly its items, each item a plain
+/// identifier, unique, and described without `;` (the separator of the listing).
+fn selector_problems<M>(v: &Var<M>, sel: &Selector) -> Vec<String> {
+    let mut problems = Vec::new();
+    if v.var_type() != VarType::Integer || v.causality != Causality::Parameter {
+        problems.push(format!(
+            "'{}': a selector must be an Integer parameter",
+            v.name
+        ));
+    }
+    if sel.items.is_empty() {
+        problems.push(format!("'{}': a selector needs items", v.name));
+    }
+    if v.min != Some(1.0) || v.max != Some(sel.items.len() as f64) {
+        problems.push(format!(
+            "'{}': a selector's range must be [1, {}] (its items)",
+            v.name,
+            sel.items.len()
+        ));
+    }
+    if !is_structured_name(sel.type_name) {
+        problems.push(format!(
+            "'{}': selector type name '{}' is not an identifier",
+            v.name, sel.type_name
+        ));
+    }
+    for (i, it) in sel.items.iter().enumerate() {
+        if it.name.contains('.') || !is_structured_name(it.name) {
+            problems.push(format!(
+                "'{}': item '{}' is not an identifier",
+                v.name, it.name
+            ));
+        }
+        if sel.items[..i].iter().any(|o| o.name == it.name) {
+            problems.push(format!("'{}': item '{}' declared twice", v.name, it.name));
+        }
+        if it.description.contains(';') {
+            problems.push(format!(
+                "'{}': description of item '{}' contains ';'",
+                v.name, it.name
+            ));
         }
     }
     problems

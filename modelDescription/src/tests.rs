@@ -166,3 +166,65 @@ fn documentation_lists_every_variable() {
     }
     assert!(variables_markdown::<Toy>().lines().count() == 2 + Toy::VARIABLES.len());
 }
+
+const SHAPE: Selector = Selector {
+    type_name: "Shape",
+    items: &[
+        Item {
+            name: "flat",
+            description: "",
+        },
+        Item {
+            name: "bump",
+            description: "cosine bump",
+        },
+    ],
+};
+
+#[derive(Default)]
+struct Chooser {
+    shape: i32,
+}
+
+impl Describe for Chooser {
+    const MODEL_IDENTIFIER: &'static str = "Chooser";
+    const DESCRIPTION: &'static str = "selector test";
+    const VARIABLES: &'static [Var<Self>] = &[Var::selector_parameter(
+        "shape",
+        &SHAPE,
+        "Road shape.",
+        |m: &Chooser| m.shape,
+        |m, x| m.shape = x,
+    )];
+}
+
+#[test]
+fn a_selector_is_an_integer_with_its_items_in_range_and_description() {
+    // Default 0 is no item: the table check says so.
+    let problems = table_problems::<Chooser>();
+    assert!(
+        problems.iter().any(|p| p.contains("outside [min, max]")),
+        "{problems:?}"
+    );
+    assert_eq!(SHAPE.listing(), "1 = flat; 2 = bump (cosine bump)");
+    assert_eq!(
+        (SHAPE.value_of("bump"), SHAPE.value_of("hill")),
+        (Some(2), None)
+    );
+    assert_eq!(SHAPE.item(1).map(|it| it.name), Some("flat"));
+    assert!(SHAPE.item(0).is_none() && SHAPE.item(3).is_none() && SHAPE.item(-1).is_none());
+    let xml = model_description_xml::<Chooser>();
+    assert!(
+        xml.contains("description=\"Road shape. Items: 1 = flat; 2 = bump (cosine bump)\""),
+        "{xml}"
+    );
+    assert!(
+        xml.contains("<Integer min=\"1\" max=\"2\" start=\"0\"/>"),
+        "{xml}"
+    );
+    let html = documentation_html::<Chooser>();
+    assert!(
+        html.contains("Integer (selector)") && html.contains("0 (?)"),
+        "{html}"
+    );
+}

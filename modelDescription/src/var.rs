@@ -46,6 +46,73 @@ pub enum VarType {
     String,
 }
 
+/// One named choice of a [`Selector`]. Its value is its position in the list plus one.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Item {
+    /// A plain identifier (what a user types, what an SSP or script names).
+    pub name: &'static str,
+    /// What the choice is, in a few words (may be empty).
+    pub description: &'static str,
+}
+
+/// A parameter that picks one of a few named choices (a road profile, a road class).
+///
+/// FMI 2.0 made this an `Enumeration`, but libcosim 0.11 drops every FMI 2.0 Enumeration
+/// variable ("Enumeration variable type not supported ... will be ignored") and, with it,
+/// any SSP binding of one ("No such variable"), measured with libcosimpy 0.0.6; and an
+/// `ssc:Enumeration` connector aborts it. Strings are dropped by OMSimulator's SSP import.
+/// An Integer is applied by all of them (FMPy, libcosim, OMSimulator take `ssv:Integer`),
+/// so the FMI 2.0 description declares an Integer with `min = 1`, `max = number of
+/// items`, and lists the items in the variable's description (`Items: 1 = flat; 2 = ...`,
+/// see [`Var::description_text`]) and in the documentation. The values are those an FMI
+/// Enumeration of the same items has (1, 2, ...), so an FMI 3.0 description can declare an
+/// `EnumerationType` named `type_name` from the same list with the same values.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Selector {
+    /// Type name for an enumeration type declaration (e.g. FMI 3.0 `EnumerationType`).
+    pub type_name: &'static str,
+    pub items: &'static [Item],
+}
+
+impl Selector {
+    /// The value of the item at `index` (0-based): `index + 1`.
+    pub const fn value_at(index: usize) -> i32 {
+        index as i32 + 1
+    }
+
+    /// The item a value selects, if any.
+    pub fn item(&self, value: i32) -> Option<&'static Item> {
+        usize::try_from(value)
+            .ok()
+            .and_then(|v| v.checked_sub(1))
+            .and_then(|i| self.items.get(i))
+    }
+
+    /// The value of the item called `name`.
+    pub fn value_of(&self, name: &str) -> Option<i32> {
+        self.items
+            .iter()
+            .position(|it| it.name == name)
+            .map(Self::value_at)
+    }
+
+    /// `1 = flat; 2 = iso8608 (ISO 8608 class, ...); ...`: the items as a user reads them.
+    pub fn listing(&self) -> String {
+        self.items
+            .iter()
+            .enumerate()
+            .map(|(i, it)| {
+                if it.description.is_empty() {
+                    format!("{} = {}", Self::value_at(i), it.name)
+                } else {
+                    format!("{} = {} ({})", Self::value_at(i), it.name, it.description)
+                }
+            })
+            .collect::<Vec<_>>()
+            .join("; ")
+    }
+}
+
 /// How a variable is read from and written to the model struct.
 ///
 /// Plain `fn` pointers (not closures) so that a table can be a `const` and cost nothing at
@@ -90,6 +157,8 @@ pub struct Var<M> {
     /// For outputs: the inputs that act on it within the same communication point (direct
     /// feedthrough). Empty means the output is a function of the slave's state only.
     pub depends_on: &'static [&'static str],
+    /// For an Integer parameter that picks one of a few named choices: the choices.
+    pub selector: Option<&'static Selector>,
     pub access: Access<M>,
 }
 
@@ -111,6 +180,7 @@ impl<M> Var<M> {
             min: None,
             max: None,
             depends_on: &[],
+            selector: None,
             access,
         }
     }
@@ -165,6 +235,20 @@ impl<M> Var<M> {
             description,
             Access::Boolean(get, Some(set)),
         )
+    }
+
+    /// A parameter that selects one item of `selector` (an Integer 1..=n, see [`Selector`]
+    /// for why not an FMI Enumeration or a String), fixed after initialization.
+    pub const fn selector_parameter(
+        name: &'static str,
+        selector: &'static Selector,
+        description: &'static str,
+        get: fn(&M) -> i32,
+        set: fn(&mut M, i32),
+    ) -> Self {
+        let mut v = Self::integer_parameter(name, description, get, set);
+        v.selector = Some(selector);
+        v.min(1.0).max(selector.items.len() as f64)
     }
 
     /// A String parameter, fixed after initialization.
@@ -302,6 +386,17 @@ impl<M> Var<M> {
 
     pub const fn var_type(&self) -> VarType {
         self.access.var_type()
+    }
+
+    /// The description an importer shows: the row's description, and for a selector its
+    /// items, as `<description> Items: 1 = flat; 2 = iso8608 (...); ...` (tools without
+    /// enumerations show nothing else of them; scripts may parse this fixed form).
+    pub fn description_text(&self) -> std::borrow::Cow<'static, str> {
+        match self.selector {
+            None => self.description.into(),
+            Some(sel) if self.description.is_empty() => format!("Items: {}", sel.listing()).into(),
+            Some(sel) => format!("{} Items: {}", self.description, sel.listing()).into(),
+        }
     }
 
     /// The `initial` attribute that FMI 2.0 implies for this causality and variability.

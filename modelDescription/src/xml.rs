@@ -143,7 +143,7 @@ struct ScalarVariable {
     #[serde(rename = "@valueReference")]
     value_reference: u32,
     #[serde(rename = "@description", skip_serializing_if = "str::is_empty")]
-    description: &'static str,
+    description: std::borrow::Cow<'static, str>,
     #[serde(rename = "@causality")]
     causality: &'static str,
     #[serde(rename = "@variability")]
@@ -326,7 +326,7 @@ pub(crate) fn render<M: Describe>(guid: &str) -> String {
         .map(|(vr, v)| ScalarVariable {
             name: v.name,
             value_reference: vr as u32,
-            description: v.description,
+            description: v.description_text(),
             causality: causality_name(v.causality),
             variability: variability_name(v.variability),
             // `initial` is written only where it is not the default the standard implies,
