@@ -504,6 +504,7 @@ pub fn conformance<M: Model>(lib: &Library, fixture: &Fixture) {
     instantiation::<M>(lib);
     illegal_calls::<M>(lib, fixture);
     bad_values::<M>(lib, fixture);
+    declared_dependencies::<M>(lib, fixture);
     steps::<M>(lib, fixture);
     error_state_and_reset::<M>(lib, fixture);
     fmu_state::<M>(lib, fixture);
@@ -735,6 +736,98 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
     // All those rejections left it usable.
     fresh.initialize();
     assert_eq!(fresh.step(0.0, 1e-3), fmi2OK);
+}
+
+/// `ModelStructure` says what the model does: an input that an output does not list among
+/// its dependencies leaves it bit-for-bit unchanged, both when set in Initialization Mode
+/// (the output's `InitialUnknowns` entry: its feedthrough inputs and the parameters) and
+/// when set at a communication point (its `Outputs` entry); and no input moves a
+/// calculated parameter.
+fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
+    let vars = M::VARIABLES;
+    let real = |v: &model_description::Var<M>| matches!(v.access, Access::Real(..));
+    let unknowns: Vec<u32> = (0..vars.len() as u32)
+        .filter(|&i| {
+            let v = &vars[i as usize];
+            real(v)
+                && matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
+        })
+        .collect();
+    let prepared = || {
+        let inst = Instance::new(lib, &model_description::guid::<M>());
+        for (name, value) in &fixture.setup {
+            assert_eq!(
+                set_value::<M>(&inst, name, value),
+                fmi2OK,
+                "{}",
+                inst.log.texts()
+            );
+        }
+        assert_eq!(inst.setup(0.0, None), fmi2OK);
+        assert_eq!(inst.enter_init(), fmi2OK);
+        inst
+    };
+    for (k, input) in vars.iter().enumerate() {
+        if input.causality != Causality::Input || !real(input) {
+            continue;
+        }
+        let k = k as u32;
+        // A value inside the input's range that differs from anything a setup would give.
+        let x = input.min.map_or(0.37, |lo| lo + 0.37);
+        let unaffected: Vec<u32> = unknowns
+            .iter()
+            .copied()
+            .filter(|&u| !vars[u as usize].depends_on.contains(&input.name))
+            .collect();
+        if unaffected.is_empty() {
+            continue;
+        }
+        let base = prepared();
+        let moved = prepared();
+        assert_eq!(moved.set_reals(&[k], &[x]), fmi2OK, "{}", moved.log.texts());
+        assert_eq!(base.exit_init(), fmi2OK, "{}", base.log.texts());
+        assert_eq!(moved.exit_init(), fmi2OK, "{}", moved.log.texts());
+        let (a, b) = (
+            base.get_reals(&unaffected).1,
+            moved.get_reals(&unaffected).1,
+        );
+        for (j, &u) in unaffected.iter().enumerate() {
+            assert_eq!(
+                a[j].to_bits(),
+                b[j].to_bits(),
+                "{}: initial '{}' changed with input '{}' ({} -> {}), which it does not declare",
+                M::MODEL_IDENTIFIER,
+                vars[u as usize].name,
+                input.name,
+                a[j],
+                b[j]
+            );
+        }
+        // At a communication point: same step on both, then the input set on one.
+        let moved = prepared();
+        assert_eq!(moved.exit_init(), fmi2OK);
+        assert_eq!(base.step(0.0, 1e-3), fmi2OK, "{}", base.log.texts());
+        assert_eq!(moved.step(0.0, 1e-3), fmi2OK, "{}", moved.log.texts());
+        assert_eq!(moved.set_reals(&[k], &[x]), fmi2OK, "{}", moved.log.texts());
+        let (a, b) = (
+            base.get_reals(&unaffected).1,
+            moved.get_reals(&unaffected).1,
+        );
+        for (j, &u) in unaffected.iter().enumerate() {
+            assert_eq!(
+                a[j].to_bits(),
+                b[j].to_bits(),
+                "{}: '{}' changed at a communication point with input '{}', which it does not \
+                 declare",
+                M::MODEL_IDENTIFIER,
+                vars[u as usize].name,
+                input.name
+            );
+        }
+    }
 }
 
 fn steps<M: Model>(lib: &Library, fixture: &Fixture) {

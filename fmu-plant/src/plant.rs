@@ -111,6 +111,15 @@ impl Default for Plant {
 impl Plant {
     /// Install a freshly built mechanism, solve its static equilibrium and start at rest
     /// in it (parameters only: idempotent; the held inputs are kept).
+    ///
+    /// The start outputs are those of the vehicle at rest on a level road with no damper
+    /// force (the inputs' start values, 0), whatever inputs a master set during
+    /// initialization; those act from the first step on. So the plant's initial outputs
+    /// depend on its parameters alone, as its model description declares: a master that
+    /// sets inputs in Initialization Mode (libcosim) sees no algebraic loop through
+    /// plant -> controller -> damper -> plant (the acceleration outputs would otherwise
+    /// depend on f_damper at t0), and gets the same start values as one that sets them
+    /// afterwards (our runner).
     pub fn configure(
         &mut self,
         start_time: f64,
@@ -135,7 +144,9 @@ impl Plant {
         for c in 0..self.nc {
             self.out[c].lifted = false;
         }
+        let held = std::mem::take(&mut self.inp);
         self.update(0.0);
+        self.inp = held;
         for p in 0..self.np {
             self.wk[p] = WkRms::new(self.metrics_start);
             self.wk[p].update(start_time, self.acc[p]);

@@ -48,6 +48,17 @@ fn xml_has_the_structure_fmi_requires() {
     assert!(xml.contains("<Unknown index=\"3\" dependencies=\"2\"/>"));
     assert!(xml.contains("<Unknown index=\"4\" dependencies=\"\"/>"));
     assert!(xml.contains("variability=\"discrete\""));
+    // Initial unknowns: force depends on the parameter c (index 1) and its feedthrough
+    // input v_rel (2); count has no feedthrough: parameters only.
+    let initial = xml.split("<InitialUnknowns>").nth(1).unwrap();
+    assert!(
+        initial.contains("<Unknown index=\"3\" dependencies=\"1 2\"/>"),
+        "{xml}"
+    );
+    assert!(
+        initial.contains("<Unknown index=\"4\" dependencies=\"1\"/>"),
+        "{xml}"
+    );
     // No initial on the input, no start on calculated outputs.
     let input = xml
         .split("name=\"v_rel\"")

@@ -291,6 +291,27 @@ fn dependency_list<M: Describe>(v: &Var<M>) -> String {
         .join(" ")
 }
 
+/// Index list of the Knowns an initial unknown depends on: every parameter (causality
+/// parameter, initial exact), and for an output its feedthrough inputs.
+fn initial_dependency_list<M: Describe>(v: &Var<M>) -> String {
+    let vars = M::VARIABLES;
+    let mut indices: Vec<usize> = vars
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| {
+            w.causality == Causality::Parameter
+                || (v.causality == Causality::Output && v.depends_on.contains(&w.name))
+        })
+        .map(|(i, _)| i + 1)
+        .collect();
+    indices.sort_unstable();
+    indices
+        .iter()
+        .map(|i| i.to_string())
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
 pub(crate) fn render<M: Describe>(guid: &str) -> String {
     let model = M::default();
     let vars = M::VARIABLES;
@@ -353,9 +374,15 @@ pub(crate) fn render<M: Describe>(guid: &str) -> String {
         .collect();
 
     // FMI 2.0 section 2.2.8: InitialUnknowns holds the outputs with initial approx or
-    // calculated and all calculated parameters. Their dependencies are left out, which
-    // the standard defines as "depends on all knowns": honest, since the values come from
-    // the parameters through the model's initialization.
+    // calculated and all calculated parameters, each with its dependencies on the Knowns of
+    // Initialization Mode (inputs and variables with initial="exact", i.e. our
+    // parameters). A missing list would mean "depends on every Known", inputs included, and
+    // masters that order initialization by it (OMSimulator) then see an algebraic loop
+    // through every closed loop. What the FMI layer does at initialization fixes the lists:
+    // `initialize` sees the parameters, and an output is brought up to date from the inputs
+    // only through `update_outputs`, i.e. through its declared feedthrough (`depends_on`);
+    // a plant, whose outputs have none, starts from its parameters alone. The conformance
+    // suite of fmi-cs checks this on every model.
     let initial_unknowns = vars
         .iter()
         .enumerate()
@@ -364,9 +391,9 @@ pub(crate) fn render<M: Describe>(guid: &str) -> String {
                 && matches!(v.initial(), Some(Initial::Approx | Initial::Calculated)))
                 || v.causality == Causality::CalculatedParameter
         })
-        .map(|(i, _)| Unknown {
+        .map(|(i, v)| Unknown {
             index: i + 1,
-            dependencies: None,
+            dependencies: Some(initial_dependency_list(v)),
         })
         .collect();
 
