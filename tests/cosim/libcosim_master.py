@@ -225,7 +225,10 @@ def simulate_ssp(path, record=(), stop_time=None, parameters=None, log_level="WA
         with zipfile.ZipFile(buffer, "w") as z:
             z.writestr("SystemStructure.ssd", ssd)
         system = ssp.read_ssp(buffer)
-        return _run(system, load_from, record, stop_time, parameters or {})
+        parameters = parameters or {}
+        if not path.is_dir():  # selector item names -> numbers, from the embedded FMUs
+            parameters = ssp.resolve_parameters(path, system, parameters)
+        return _run(system, load_from, record, stop_time, parameters)
 
 
 def _run(system, load_from, record, stop_time, overrides):
@@ -325,15 +328,7 @@ def _enter_initialization(slave, start, stop):
     fmu.instantiate()
     fmu.setupExperiment(startTime=start, stopTime=stop)
     for name, value in slave.parameters.items():
-        v = slave.vars[name]
-        if v.type == "Real":
-            fmu.setReal([v.valueReference], [float(value)])
-        elif v.type == "Integer":
-            fmu.setInteger([v.valueReference], [int(value)])
-        elif v.type == "Boolean":
-            fmu.setBoolean([v.valueReference], [bool(value)])
-        else:
-            fmu.setString([v.valueReference], [str(value)])
+        master.set_parameter(fmu, slave.vars[name], value, f"{slave.name}.{name}")
     fmu.enterInitializationMode()
 
 

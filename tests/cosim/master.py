@@ -54,21 +54,26 @@ class _Slave:
         self.fmu.instantiate()
         self.fmu.setupExperiment(startTime=start, stopTime=stop)
         for name, value in self.parameters.items():
-            v = self.vars[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type == "Integer":
-                self.fmu.setInteger([v.valueReference], [int(value)])
-            elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
-            else:
-                self.fmu.setString([v.valueReference], [str(value)])
+            set_parameter(self.fmu, self.vars[name], value, f"{self.name}.{name}")
         self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
     def free(self):
         self.fmu.terminate()
         self.fmu.freeInstance()
+
+
+def set_parameter(fmu, variable, value, where=""):
+    """Set one start value through FMPy's FMU2Slave by the variable's FMI type (a
+    selector's item name becomes its number, see `ssp.parameter_value`)."""
+    value = ssp.parameter_value(variable, value, where)
+    vr = [variable.valueReference]
+    if variable.type == "Real":
+        fmu.setReal(vr, [value])
+    elif variable.type == "Integer":
+        fmu.setInteger(vr, [value])
+    else:
+        fmu.setBoolean(vr, [value])
 
 
 class _RealBlock:
@@ -153,6 +158,12 @@ def _order(slaves, connections):
 
 
 SCHEDULES = ("ordered", "jacobi")
+# "exact": t_k = start + k*h (every communication point the nearest double to its exact
+# value); "accumulate": t += h, as OMSimulator does, so t and h jitter in the last bit, and
+# where the accumulated clock ends a hair short of stopTime the FMUs take the tiny step
+# that is left (OMSimulator does the same); that step's sample is the final one, so a run
+# has as many samples as with the exact clock.
+CLOCKS = ("exact", "accumulate")
 
 
 def recorded_signals(system, record=()):
@@ -165,7 +176,7 @@ def recorded_signals(system, record=()):
     return signals
 
 
-def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress=False, schedule="ordered"):
+def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress=False, schedule="ordered", clock="exact"):
     """Run `system` with the FMU files in `fmus` (file name -> path).
 
     `schedule`: "ordered" (default) visits components in feedthrough order as described
@@ -176,8 +187,10 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
     Returns a numpy structured array with `time`, every connected signal (as
     "component.variable" of its source) and every extra "component.variable" in `record`
     (Real, or Integer/Boolean outputs such as a controller's `switch_count`, as floats),
-    sampled after each communication step (and at the start).
+    sampled after each communication step (and at the start). `clock`: one of CLOCKS.
     """
+    if clock not in CLOCKS:
+        raise ValueError(f"clock {clock!r} is not one of {CLOCKS}")
     stop = system.stop_time if stop_time is None else stop_time
     h = system.step_size
     n_steps = int(round((stop - system.start_time) / h))
@@ -244,10 +257,22 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
         report_every = max(1, n_steps // 20)
         # A live counter on a terminal only; in logs the callers print one line per run.
         progress = progress and sys.stderr.isatty()
-        for k in range(1, n_steps + 1):
+        def step_all(t, h):
             for name in order:
                 slaves[name].fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
-            t = system.start_time + k * h
+
+        for k in range(1, n_steps + 1):
+            if clock == "exact":
+                step_all(t, h)
+                t = system.start_time + k * h
+            else:
+                # OMSimulator (SystemWC::stepUntil): the step is clipped at stopTime.
+                h_k = min(h, stop - t)
+                step_all(t, h_k)
+                t = t + h_k
+                if k == n_steps and t < stop:
+                    step_all(t, stop - t)  # the tiny last step
+                    t = stop
             exchange()
             data[k, 0] = t
             data[k, 1:] = values
@@ -269,7 +294,7 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
     return np.rec.fromarrays(data.T, dtype=dtype)
 
 
-def simulate_ssp(path, record=(), stop_time=None, progress=False, parameters=None, schedule="ordered"):
+def simulate_ssp(path, record=(), stop_time=None, progress=False, parameters=None, schedule="ordered", clock="exact"):
     """Run an .ssp archive; `parameters` overrides {component: {name: value}}."""
     path = pathlib.Path(path)
     system = ssp.read_ssp(path)
@@ -277,4 +302,4 @@ def simulate_ssp(path, record=(), stop_time=None, progress=False, parameters=Non
         system.component(name).parameters.update(values)
     with tempfile.TemporaryDirectory(prefix="ssp-") as d:
         fmus = ssp.extract_fmus(path, pathlib.Path(d))
-        return simulate(system, fmus, record=record, stop_time=stop_time, progress=progress, schedule=schedule)
+        return simulate(system, fmus, record=record, stop_time=stop_time, progress=progress, schedule=schedule, clock=clock)

@@ -1,9 +1,25 @@
 """SSP 1.0 (System Structure and Parameterization) files: write and read.
 
-One flat system of FMU components. Written for portability across masters: every
-connector typed (ssc:Real with unit), ASCII identifiers without hyphens, inline
-ParameterValues, DefaultExperiment with start/stop and the step size in both the
-`osp:` (libcosim) and `oms:` (OMSimulator) annotations.
+One flat system of FMU components, written so that libcosim, OMSimulator and FMPy-based
+masters all run it as it is (each tool's reader was looked up in its source):
+
+- every connector typed (ssc:Real with unit), ASCII identifiers without hyphens;
+- inline ParameterValues of ssv:Real, ssv:Integer and ssv:Boolean only: OMSimulator's
+  importStartValuesHelper (Values.cpp) applies no other type (an ssv:String is dropped
+  with "Unknown ParameterBinding-type"), libcosim's ssp_parser takes these three (and
+  String); a selector parameter (an FMU Integer whose description lists "Items: 1 = flat;
+  2 = ...") may be given by item name and is written as its ssv:Integer number;
+- `ssd:DefaultExperiment` with startTime/stopTime (read by both) and, inside it, the
+  `osp:FixedStepAlgorithm baseStepSize` annotation libcosim reads (ssp_parser.cpp reads
+  the step only there);
+- the system-level `ssd:System/ssd:Annotations/ssc:Annotation[@type="org.openmodelica"]/
+  oms:Annotations/oms:SimulationInformation/oms:FixedStepMaster` (description="oms-ma",
+  stepSize): OMSimulator (Model::getSystemType, SystemWC::importFromSSD_Simulation-
+  Information) takes the system's master type and step only from there (without it the
+  import fails: "[NewSystem] internal error"), and reads only the FIRST ssc:Annotation of
+  that ssd:Annotations, so it is the only one there. OMSimulator's API (importFile +
+  simulate) runs to the SSD's stopTime; its command line sets its own --stopTime (default
+  1 s) over it, so run `OMSimulator --stopTime=<the SSD's stopTime> X.ssp`.
 """
 
 from __future__ import annotations
@@ -94,8 +110,52 @@ def _parameter_element(name, value):
     elif isinstance(value, float):
         ET.SubElement(p, q("ssv", "Real"), value=_fmt(value))
     else:
-        ET.SubElement(p, q("ssv", "String"), value=str(value))
+        raise TypeError(f"{name}: {value!r} is no Real, Integer or Boolean (the binding types every tool applies)")
     return p
+
+
+# The fixed form in which our model descriptions list a selector's items (generated from
+# the variable table, modelDescription `Var::description_text`): "... Items: 1 = flat;
+# 2 = iso8608 (ISO 8608 class, ...); ...".
+_ITEM = re.compile(r"^(\d+) = ([A-Za-z_][A-Za-z0-9_]*)(?: \(.*\))?$")
+
+
+def selector_items(variable):
+    """{item name: value} of a selector variable (FMPy ModelVariable), {} for any other."""
+    if variable.type != "Integer" or not variable.description or " Items: " not in f" {variable.description}":
+        return {}
+    listing = f" {variable.description}".rsplit(" Items: ", 1)[1]
+    items = {}
+    for entry in listing.split("; "):
+        m = _ITEM.match(entry)
+        if not m:
+            return {}
+        items[m.group(2)] = int(m.group(1))
+    return items
+
+
+def parameter_value(variable, value, where=""):
+    """`value` as the FMI type of `variable`: a selector's item name becomes its number."""
+    where = where or variable.name
+    if variable.type == "Real":
+        return float(value)
+    if variable.type == "Integer":
+        items = selector_items(variable)
+        if isinstance(value, str):
+            if value not in items:
+                valid = ", ".join(f"{v} = {k}" for k, v in items.items()) or "(it is no selector)"
+                raise ValueError(f"{where}: {value!r} is not one of its items: {valid}")
+            return items[value]
+        if isinstance(value, (bool, np.bool_)) or int(value) != value:
+            raise ValueError(f"{where} is an Integer, got {value!r}")
+        if items and int(value) not in items.values():
+            raise ValueError(f"{where}: {value!r} is not one of its items {items}")
+        return int(value)
+    if variable.type == "Boolean":
+        if not isinstance(value, (bool, np.bool_)):
+            raise ValueError(f"{where} is a Boolean, got {value!r}")
+        return bool(value)
+    raise ValueError(f"{where}: {variable.type} parameters are not applied by every tool (OMSimulator: Real, Integer, Boolean only)")
 
 
 def write_ssp(system: System, fmu_dir: pathlib.Path, path: pathlib.Path):
@@ -163,23 +223,9 @@ def write_ssp(system: System, fmu_dir: pathlib.Path, path: pathlib.Path):
             pset = ET.SubElement(values, q("ssv", "ParameterSet"), version="1.0", name=f"{c.name}_parameters")
             params = ET.SubElement(pset, q("ssv", "Parameters"))
             for name, value in c.parameters.items():
-                variable = variables[name]
                 # The ssv element type must be the FMU variable's type: libcosim drops a
                 # mismatch (e.g. ssv:Integer for a Boolean) with only a log warning.
-                if variable.type == "Real":
-                    value = float(value)
-                elif variable.type == "Integer":
-                    if isinstance(value, bool) or int(value) != value:
-                        raise ValueError(f"{c.name}.{name} is an Integer, got {value!r}")
-                    value = int(value)
-                elif variable.type == "Boolean":
-                    if not isinstance(value, (bool, np.bool_)):
-                        raise ValueError(f"{c.name}.{name} is a Boolean, got {value!r}")
-                    value = bool(value)
-                elif variable.type == "String":
-                    value = str(value)
-                else:
-                    raise ValueError(f"{c.name}.{name}: {variable.type} parameters are not supported by libcosim")
+                value = parameter_value(variables[name], value, f"{c.name}.{name}")
                 params.append(_parameter_element(name, value))
     conns = ET.SubElement(sys_el, q("ssd", "Connections"))
     for conn in system.connections:
@@ -215,10 +261,15 @@ def write_ssp(system: System, fmu_dir: pathlib.Path, path: pathlib.Path):
     osp = ET.SubElement(annotations, q("ssc", "Annotation"), type="com.opensimulationplatform")
     algorithm = ET.SubElement(osp, q("osp", "Algorithm"))
     ET.SubElement(algorithm, q("osp", "FixedStepAlgorithm"), baseStepSize=_fmt(system.step_size))
-    oms = ET.SubElement(annotations, q("ssc", "Annotation"), type="org.openmodelica")
+    # OMSimulator: master and step from the system's own annotations (see the module doc);
+    # relativeTolerance is read with them (0 when absent), written as OMSimulator does.
+    sys_annotations = ET.SubElement(sys_el, q("ssd", "Annotations"))
+    oms = ET.SubElement(sys_annotations, q("ssc", "Annotation"), type="org.openmodelica")
     oms_ann = ET.SubElement(oms, q("oms", "Annotations"))
     info = ET.SubElement(oms_ann, q("oms", "SimulationInformation"))
-    ET.SubElement(info, q("oms", "FixedStepMaster"), description="oms-ma", stepSize=_fmt(system.step_size))
+    ET.SubElement(
+        info, q("oms", "FixedStepMaster"), description="oms-ma", stepSize=_fmt(system.step_size), relativeTolerance="0.0001"
+    )
 
     ET.indent(root)
     xml = b'<?xml version="1.0" encoding="UTF-8"?>\n' + ET.tostring(root, encoding="utf-8") + b"\n"
@@ -239,7 +290,7 @@ def write_ssp(system: System, fmu_dir: pathlib.Path, path: pathlib.Path):
 
 
 def _value(el):
-    for tag, conv in (("Real", float), ("Integer", int), ("Boolean", lambda s: s == "true"), ("String", str)):
+    for tag, conv in (("Real", float), ("Integer", int), ("Boolean", lambda s: s == "true")):
         child = el.find(f"ssv:{tag}", NS)
         if child is not None:
             return conv(child.get("value"))
@@ -285,4 +336,22 @@ def extract_fmus(path: pathlib.Path, directory: pathlib.Path):
                 target = directory / name.split("/", 1)[1]
                 target.write_bytes(z.read(name))
                 out[target.name] = target
+    return out
+
+
+def resolve_parameters(path, system, parameters):
+    """{component: {name: value}} with every selector item name replaced by its number,
+    from the model descriptions of the FMUs embedded in the .ssp at `path`."""
+    if not any(isinstance(v, str) for values in parameters.values() for v in values.values()):
+        return parameters
+    out = {}
+    with zipfile.ZipFile(path) as z:
+        for component, values in parameters.items():
+            with z.open(f"resources/{system.component(component).fmu}") as f:
+                md = fmpy.read_model_description(io.BytesIO(f.read()))
+            variables = {v.name: v for v in md.modelVariables}
+            out[component] = {
+                name: parameter_value(variables[name], value, f"{component}.{name}") if name in variables else value
+                for name, value in values.items()
+            }
     return out
