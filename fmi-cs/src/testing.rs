@@ -506,6 +506,7 @@ pub fn conformance<M: Model>(lib: &Library, fixture: &Fixture) {
     bad_values::<M>(lib, fixture);
     declared_dependencies::<M>(lib, fixture);
     steps::<M>(lib, fixture);
+    any_step_size::<M>(lib, fixture);
     error_state_and_reset::<M>(lib, fixture);
     fmu_state::<M>(lib, fixture);
     status_queries::<M>(lib, fixture);
@@ -827,6 +828,88 @@ fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
                 input.name
             );
         }
+    }
+}
+
+/// Largest magnitude a Real output of this unit may reach in any run of ours: far above
+/// anything physical for a vehicle suspension, far below what a numerical blow-up gives.
+fn physical_bound(unit: &str) -> f64 {
+    match unit {
+        // (road distance travelled included)
+        "m" => 1e4,
+        "m/s" => 100.0,
+        "m/s2" | "rad/s2" => 1e5,
+        "rad" => 10.0,
+        "rad/s" => 1e3,
+        "N" => 1e7,
+        "A" => 1e3,
+        "W" => 1e9,
+        "J" => 1e9,
+        _ => 1e12,
+    }
+}
+
+/// Every step size h > 0, from 1e-12 s to 1 s, gives finite outputs within physical
+/// bounds: a sweep of fixed steps per decade, then a seeded random (log-uniform) mix,
+/// through the C ABI with the fixture's inputs driven. A master's tiny last step before
+/// stopTime (OMSimulator: ~1e-12 s) must not produce a derivative blow-up.
+pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
+    let outputs = real_outputs::<M>();
+    let check = |inst: &Instance, t: f64, h: f64| {
+        let (s, y) = inst.get_reals(&outputs);
+        assert_eq!(s, fmi2OK, "{}", inst.log.texts());
+        for (&r, &x) in outputs.iter().zip(&y) {
+            let v = &M::VARIABLES[r as usize];
+            let bound = physical_bound(v.unit);
+            assert!(
+                x.is_finite() && x.abs() <= bound,
+                "{}: '{}' = {x} {} after a step of h = {h:e} s at t = {t} (bound {bound:e})",
+                M::MODEL_IDENTIFIER,
+                v.name,
+                v.unit
+            );
+        }
+    };
+    let drive = |inst: &Instance, t: f64| {
+        for (name, f) in &fixture.inputs {
+            assert_eq!(inst.set_reals(&[vr::<M>(name)], &[f(t)]), fmi2OK);
+        }
+    };
+    let mut hs: Vec<f64> = (-12..=0).map(|e| 10f64.powi(e)).collect();
+    hs.extend([3e-3, 0.3]);
+    for &h in &hs {
+        let inst = ready::<M>(lib, fixture);
+        // A normal run up to 0.5 s, then steps of h (10 of them, and to 2 s for h >= 0.1 s).
+        let mut t = 0.0;
+        for _ in 0..500 {
+            drive(&inst, t);
+            assert_eq!(inst.step(t, 1e-3), fmi2OK, "{}", inst.log.texts());
+            t += 1e-3;
+        }
+        for _ in 0..10 {
+            drive(&inst, t);
+            assert_eq!(inst.step(t, h), fmi2OK, "h = {h:e}: {}", inst.log.texts());
+            t += h;
+            check(&inst, t, h);
+        }
+    }
+    // A seeded log-uniform mix over 1e-12 .. 1 s (SplitMix64: deterministic, no dependency).
+    let mut z: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut uniform = move || {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut x = z;
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((x ^ (x >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let inst = ready::<M>(lib, fixture);
+    let mut t = 0.0;
+    for _ in 0..300 {
+        let h = 10f64.powf(-12.0 + 12.0 * uniform());
+        drive(&inst, t);
+        assert_eq!(inst.step(t, h), fmi2OK, "h = {h:e}: {}", inst.log.texts());
+        t += h;
+        check(&inst, t, h);
     }
 }
 

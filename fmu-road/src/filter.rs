@@ -31,6 +31,14 @@
 //! `(q(t+h) − q(t))/h` for `a h → 0`. It is consistent with `z_road` step by step (a plant
 //! integrating `dz_road` over the step it was held gets the road's increment to O(a h)),
 //! but it is not smooth: do not expect a central difference of `z_road` to match it.
+//!
+//! **Tiny steps.** That noise value has variance ∝ 1/h, so on a step far below any the
+//! road is meant for (a master's ~1e-12 s last step before stopTime) the formula would
+//! return thousands of m/s. White noise is not resolved below [`NOISE_RESOLUTION`]: on a
+//! shorter step the held noise value is the one that carries `q` by its increment over
+//! that resolution, `q̇ = a φ_r (q(t+h) − q(t)) / (1 − φ_r)` with `φ_r = e^{−a·max(h, r)}`.
+//! Steps of `r` and longer (1 ms in every reference system) are unchanged; below, `q̇`
+//! stays of the size it has at `h = r` and tends to 0 with the (tiny) increment.
 
 use crate::rng::{SplitMix64, STREAM_FILTER};
 use serde::{Deserialize, Serialize};
@@ -49,6 +57,9 @@ pub struct FormingFilter {
     pub dq: f64,
     rng: SplitMix64,
 }
+
+/// Shortest time over which the forming filter's white noise is resolved in `dq` [s].
+pub const NOISE_RESOLUTION: f64 = 1e-4;
 
 /// ISO 8608 reference spatial frequency n0 [cycles/m].
 pub const N0: f64 = 0.1;
@@ -88,7 +99,12 @@ impl FormingFilter {
         let q0 = self.q;
         let q1 = phi * q0 + self.sigma * one_minus_phi2.sqrt() * self.rng.gaussian();
         self.q = q1;
-        self.dq = self.a * phi * (q1 - q0) / one_minus_phi;
+        self.dq = if h >= NOISE_RESOLUTION {
+            self.a * phi * (q1 - q0) / one_minus_phi
+        } else {
+            let one_minus_phi_r = -(-self.a * NOISE_RESOLUTION).exp_m1();
+            self.a * (1.0 - one_minus_phi_r) * (q1 - q0) / one_minus_phi_r
+        };
     }
 }
 

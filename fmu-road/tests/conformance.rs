@@ -24,3 +24,23 @@ fn road_conforms_to_fmi2_cs() {
 fn road_survives_a_thousand_load_unload_cycles() {
     load_unload_cycles::<Road>(&built_library("fmu_road"), &fixture(), 1000);
 }
+
+/// Every profile (not only the fixture's sine) stays bounded for any step size down to
+/// 1e-12 s; the forming filter's dz_road was a finite difference over the step before.
+#[test]
+fn every_profile_takes_any_step_size() {
+    // SAFETY: the library built from this crate.
+    let lib = unsafe { Library::load(&built_library("fmu_road")) };
+    for item in fmu_road::PROFILE.items {
+        let fixture = Fixture {
+            refused_by_initialize: None,
+            setup: vec![
+                ("profile", Value::Integer(fmu_road::profile(item.name))),
+                ("offset", Value::Real(-3.0)),
+                ("bump.start", Value::Real(0.2)),
+            ],
+            inputs: vec![],
+        };
+        fmi_cs::testing::any_step_size::<Road>(&lib, &fixture);
+    }
+}
