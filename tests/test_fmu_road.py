@@ -12,14 +12,38 @@ PROFILES = ["flat", "iso8608", "iso8608_filter", "wong", "bump", "pothole", "dou
 V40 = 40.0 / 3.6
 
 
+def start_values(start):
+    """FMPy start values: the selectors `profile` and `iso8608.class` are Integers, so an
+    item name given here becomes its number (from the items the description lists)."""
+    from cosim import ssp
+
+    variables = {v.name: v for v in fmpy.read_model_description(fmu_path("Road")).modelVariables}
+    return {k: ssp.parameter_value(variables[k], v) if isinstance(v, str) else v for k, v in start.items()}
+
+
 def sim(stop_time=1.0, dt=1e-3, **start):
     return fmpy.simulate_fmu(
         fmu_path("Road"),
         stop_time=stop_time,
         output_interval=dt,
-        start_values=start,
+        start_values=start_values(start),
         output=["z_road", "dz_road", "x"],
     )
+
+
+def test_selectors_list_their_items_for_fmpy_users():
+    """What an FMPy user sees: Integer parameters whose description lists the items."""
+    from cosim import ssp
+
+    variables = {v.name: v for v in fmpy.read_model_description(fmu_path("Road")).modelVariables}
+    profile, klass = variables["profile"], variables["iso8608.class"]
+    assert (profile.type, profile.start, profile.min, profile.max) == ("Integer", "1", "1", "12")
+    assert list(ssp.selector_items(profile)) == PROFILES
+    assert ssp.selector_items(profile)["iso8608"] == 2
+    assert ssp.selector_items(klass) == {c: i + 1 for i, c in enumerate("ABCDEFGH")}
+    assert klass.start == "2"  # class B
+    with pytest.raises(ValueError, match="1 = flat"):
+        ssp.parameter_value(profile, "gravel")
 
 
 def test_validates_without_problems():
@@ -78,7 +102,7 @@ def test_same_seed_same_road_other_seed_other_road():
 
 @pytest.mark.parametrize(
     "start",
-    [{"profile": "no_such_road"}, {"profile": "iso8608", "iso8608.class": "Z"},
+    [{"profile": 0}, {"profile": 13}, {"profile": "iso8608", "iso8608.class": 9},
      {"profile": "bump", "bump.width": 0.0}],
 )
 def test_bad_parameters_are_refused(start):

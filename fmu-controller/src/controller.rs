@@ -51,6 +51,16 @@ pub const INPUT_NAMES: [&str; 8] = [
     "f_tyre_dyn",
 ];
 
+/// Measured values closer to zero than this are taken as exactly zero (per channel, in
+/// the units of `INPUT_NAMES`: m, m/s, m/s, m/s2, m/s, m/s2, N, N), so that no switching
+/// decision (the sign of `v_body*v_rel`, `f*v_rel`, ...) turns on round-off. Two masters
+/// whose clocks differ in the last bit (t = k*h versus t += h) give a wheel at the edge of
+/// a bump v_rel = 0.0 in one and 5.6e-15 m/s in the other, and without this band a
+/// different switching sequence. The band is 6 orders of magnitude below the smallest
+/// motion a suspension control law acts on (um/s, mN) and as far above the round-off of
+/// any physical signal (1e-16 relative).
+pub const SENSOR_DEADBAND: [f64; 8] = [1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-9, 1e-6, 1e-6];
+
 impl Sensors {
     pub const CHANNELS: usize = 8;
 
@@ -407,8 +417,11 @@ impl<L: Law> Controller<L> {
             }
             self.noise_k = Some(k);
         }
-        for (x, n) in a.iter_mut().zip(self.noise) {
+        for ((x, n), dead) in a.iter_mut().zip(self.noise).zip(SENSOR_DEADBAND) {
             *x += n;
+            if x.abs() < dead {
+                *x = 0.0;
+            }
         }
         Sensors::from_array(a)
     }

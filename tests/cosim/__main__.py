@@ -66,7 +66,7 @@ def cmd_run(args):
 
         result = libcosim_master.simulate_ssp(path, stop_time=args.stop)
     else:
-        result = master.simulate_ssp(path, stop_time=args.stop, progress=True)
+        result = master.simulate_ssp(path, stop_time=args.stop, progress=True, clock=args.clock)
     csv_path = pathlib.Path(args.csv or path.with_suffix(".csv").name)
     runs.write_csv(result, csv_path)
     print(f"{path.name}: {len(result)} samples, {len(result.dtype.names) - 1} signals -> {csv_path} "
@@ -94,6 +94,8 @@ def main(argv=None):
     p.add_argument("--csv")
     p.add_argument("--stop", type=float)
     p.add_argument("--master", choices=("fmpy", "libcosim"), default="fmpy")
+    p.add_argument("--clock", choices=master.CLOCKS, default="exact",
+                   help="fmpy master: t = k*h (exact) or t += h with OMSimulator's tiny last step (accumulate)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("ssp", help="write every reference system as an SSP into --dist")
     p.set_defaults(func=cmd_ssp)
