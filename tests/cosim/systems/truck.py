@@ -358,7 +358,10 @@ def controller_states(result, corner, lag=0):
         sd = p.get(f"noise_std.{sensor}", 0.0)
         if sd > 0.0:
             x = x + sd * controller_noise(NOISE_SEEDS[corner], k, CHANNEL[sensor])
-        return x
+        # The FMU's sensor deadband (fmu-controller SENSOR_DEADBAND): 1e-9 in m, m/s,
+        # m/s2; 1e-6 N for forces.
+        dead = 1e-6 if sensor.startswith("f_") else 1e-9
+        return np.where(np.abs(x) < dead, 0.0, x)
 
     v, a, fs = measured("v_rel"), measured("a_wheel"), measured("f_spring")
     f_d = -p["c_crit"] * v
@@ -366,7 +369,10 @@ def controller_states(result, corner, lag=0):
     on = fc * v < 0.0
     demand = np.where(on, fc, p["b_3"] * f_d)
     recorded = np.asarray(result[f"ctrl_{corner}.force_demand"], dtype=float)[lag:]
-    return on, float(np.max(np.abs(demand - recorded)))
+    # Not the final point: after a master's tiny last step (OMSimulator's accumulating
+    # clock, cosim.master clock="accumulate") the controller holds the sample it took at
+    # the end of the step before, from the inputs present there.
+    return on, float(np.max(np.abs(demand - recorded)[:-1]))
 
 
 def switches(result, corner):
