@@ -70,7 +70,9 @@ def test_only_the_controller_fmu_and_its_source_change(swapped):
         back = ssp.read_ssp(paths[law])
         assert [c.name for c in back.components] == [c.name for c in system.components]
         assert back.connections == system.connections
-        assert [c.parameters for c in back.components] == [c.parameters for c in system.components]
+        # As written: a selector's item name (profile "double_bump") is stored as its number.
+        written = ssp.resolve_parameters(paths[law], back, {c.name: c.parameters for c in system.components})
+        assert [c.parameters for c in back.components] == [written[c.name] for c in system.components]
         assert {c.fmu for c in back.components if c.name.startswith("ctrl_")} == {f"{law}.fmu"}
 
 
