@@ -5,7 +5,6 @@ import html
 import re
 import zipfile
 
-import fmpy
 import pytest
 
 from conftest import ROOT, all_fmus
@@ -22,26 +21,12 @@ def references():
     return set(re.findall(r"^- \[([^\]]+)\]", section, re.M))
 
 
-def road_profile_description():
-    md = fmpy.read_model_description(str(ROOT / "dist" / "Road.fmu"))
-    return next(v.description for v in md.modelVariables if v.name == "profile")
-
-
-def without_road_profile_row(path, text):
-    """The Road `profile` row is rewritten by the selector work of issue 9 (an Enumeration
-    instead of a String); until then its text is checked by its own, xfail, test below."""
-    if path.name == "lib.rs" and path.parent.parent.name == "fmu-road":
-        start = text.index('"profile",')
-        return text[:start] + text[text.index("|m| m.profile.as_str()", start):]
-    return text.replace(road_profile_description().replace("|", "\\|"), "").replace(road_profile_description(), "")
-
-
 def product_texts():
     """Every text file of the product, and every text member of the shipped archives."""
     patterns = ["README.md", "*/README.md", "cosim/src/cosim/**/*.py", "cosim/src/cosim/**/*.md", "cosim/studies/*.toml", "cosim/benchmarks/*.py",
-                "fmu-*/src/**/*.rs", "fmu-*/examples/*.rs", "fmu-*/tests/*.rs", "fmi-cs/src/*.rs",
+                "fmu-*/src/**/*.rs", "fmu-*/examples/*.rs", "fmu-*/tests/*.rs", "fmi-cs/src/*.rs", "packaging/*.md",
                 "modelDescription/src/*.rs", "packaging/src/*.rs", "scripts/*.sh", "tests/*.py",
-                "dist/*.md", "dist/*.ssp"]
+                "dist/*.md", "dist/*.ssp", "dist/3.0/*.ssp"]
     for pattern in patterns:
         for path in sorted(ROOT.glob(pattern)):
             if path.suffix == ".ssp":
@@ -58,15 +43,10 @@ def product_texts():
 def test_no_internal_file_names_in_the_product(dist):
     found = []
     for path, text in product_texts():
-        for lineno, line in enumerate(without_road_profile_row(path, text).splitlines(), 1):
+        for lineno, line in enumerate(text.splitlines(), 1):
             if FILE_KEY.search(line):
                 found.append(f"{path.relative_to(ROOT)}:{lineno}: {line.strip()[:120]}")
     assert not found, "cite the publication by its key instead:\n" + "\n".join(found)
-
-
-@pytest.mark.xfail(strict=True, reason="Road's profile row still cites file names; the selector work of issue 9 (i9b) rewrites it")
-def test_road_profile_description_cites_no_internal_file_names(dist):
-    assert not FILE_KEY.search(road_profile_description())
 
 
 def test_every_cited_key_is_in_the_references(dist):

@@ -512,7 +512,9 @@ pub fn conformance<M: Model>(lib: &Library, fixture: &Fixture) {
     instantiation::<M>(lib);
     illegal_calls::<M>(lib, fixture);
     bad_values::<M>(lib, fixture);
+    declared_dependencies::<M>(lib, fixture);
     steps::<M>(lib, fixture);
+    any_step_size::<M>(lib, fixture);
     error_state_and_reset::<M>(lib, fixture);
     fmu_state::<M>(lib, fixture);
     status_queries::<M>(lib, fixture);
@@ -715,9 +717,208 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
             }
         }
     }
+    // A selector takes only its items: the error names the variable and lists them.
+    for (i, v) in M::VARIABLES.iter().enumerate() {
+        if let Some(sel) = v.selector {
+            let first = format!("1 = {}", sel.items[0].name);
+            for bad in [0, sel.items.len() as i32 + 1, -1, i32::MAX] {
+                let status = fresh.set_integers(&[i as u32], &[bad]);
+                let texts = fresh.log.texts();
+                assert_eq!(status, fmi2Error, "{}: {bad} accepted", v.name);
+                assert!(
+                    texts.contains(v.name) && texts.contains(&first),
+                    "{}: the refusal of {bad} should name it and list its items: {texts}",
+                    v.name
+                );
+            }
+            for value in 1..=sel.items.len() as i32 {
+                assert_eq!(fresh.set_integers(&[i as u32], &[value]), fmi2OK);
+            }
+            if let Access::Integer(get, _) = v.access {
+                assert_eq!(
+                    fresh.set_integers(&[i as u32], &[get(&M::default())]),
+                    fmi2OK
+                );
+            }
+        }
+    }
     // All those rejections left it usable.
     fresh.initialize();
     assert_eq!(fresh.step(0.0, 1e-3), fmi2OK);
+}
+
+/// `ModelStructure` says what the model does: an input that an output does not list among
+/// its dependencies leaves it bit-for-bit unchanged, both when set in Initialization Mode
+/// (the output's `InitialUnknowns` entry: its feedthrough inputs and the parameters) and
+/// when set at a communication point (its `Outputs` entry); and no input moves a
+/// calculated parameter.
+fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
+    let vars = M::VARIABLES;
+    let real = |v: &model_description::Var<M>| matches!(v.access, Access::Real(..));
+    let unknowns: Vec<u32> = (0..vars.len() as u32)
+        .filter(|&i| {
+            let v = &vars[i as usize];
+            real(v)
+                && matches!(
+                    v.causality,
+                    Causality::Output | Causality::CalculatedParameter
+                )
+        })
+        .collect();
+    let prepared = || {
+        let inst = Instance::new(lib, &model_description::guid::<M>());
+        for (name, value) in &fixture.setup {
+            assert_eq!(
+                set_value::<M>(&inst, name, value),
+                fmi2OK,
+                "{}",
+                inst.log.texts()
+            );
+        }
+        assert_eq!(inst.setup(0.0, None), fmi2OK);
+        assert_eq!(inst.enter_init(), fmi2OK);
+        inst
+    };
+    for (k, input) in vars.iter().enumerate() {
+        if input.causality != Causality::Input || !real(input) {
+            continue;
+        }
+        let k = k as u32;
+        // A value inside the input's range that differs from anything a setup would give.
+        let x = input.min.map_or(0.37, |lo| lo + 0.37);
+        let unaffected: Vec<u32> = unknowns
+            .iter()
+            .copied()
+            .filter(|&u| !vars[u as usize].depends_on.contains(&input.name))
+            .collect();
+        if unaffected.is_empty() {
+            continue;
+        }
+        let base = prepared();
+        let moved = prepared();
+        assert_eq!(moved.set_reals(&[k], &[x]), fmi2OK, "{}", moved.log.texts());
+        assert_eq!(base.exit_init(), fmi2OK, "{}", base.log.texts());
+        assert_eq!(moved.exit_init(), fmi2OK, "{}", moved.log.texts());
+        let (a, b) = (
+            base.get_reals(&unaffected).1,
+            moved.get_reals(&unaffected).1,
+        );
+        for (j, &u) in unaffected.iter().enumerate() {
+            assert_eq!(
+                a[j].to_bits(),
+                b[j].to_bits(),
+                "{}: initial '{}' changed with input '{}' ({} -> {}), which it does not declare",
+                M::MODEL_IDENTIFIER,
+                vars[u as usize].name,
+                input.name,
+                a[j],
+                b[j]
+            );
+        }
+        // At a communication point: same step on both, then the input set on one.
+        let moved = prepared();
+        assert_eq!(moved.exit_init(), fmi2OK);
+        assert_eq!(base.step(0.0, 1e-3), fmi2OK, "{}", base.log.texts());
+        assert_eq!(moved.step(0.0, 1e-3), fmi2OK, "{}", moved.log.texts());
+        assert_eq!(moved.set_reals(&[k], &[x]), fmi2OK, "{}", moved.log.texts());
+        let (a, b) = (
+            base.get_reals(&unaffected).1,
+            moved.get_reals(&unaffected).1,
+        );
+        for (j, &u) in unaffected.iter().enumerate() {
+            assert_eq!(
+                a[j].to_bits(),
+                b[j].to_bits(),
+                "{}: '{}' changed at a communication point with input '{}', which it does not \
+                 declare",
+                M::MODEL_IDENTIFIER,
+                vars[u as usize].name,
+                input.name
+            );
+        }
+    }
+}
+
+/// Largest magnitude a Real output of this unit may reach in any run of ours: far above
+/// anything physical for a vehicle suspension, far below what a numerical blow-up gives.
+fn physical_bound(unit: &str) -> f64 {
+    match unit {
+        // (road distance travelled included)
+        "m" => 1e4,
+        "m/s" => 100.0,
+        "m/s2" | "rad/s2" => 1e5,
+        "rad" => 10.0,
+        "rad/s" => 1e3,
+        "N" => 1e7,
+        "A" => 1e3,
+        "W" => 1e9,
+        "J" => 1e9,
+        _ => 1e12,
+    }
+}
+
+/// Every step size h > 0, from 1e-12 s to 1 s, gives finite outputs within physical
+/// bounds: a sweep of fixed steps per decade, then a seeded random (log-uniform) mix,
+/// through the C ABI with the fixture's inputs driven. A master's tiny last step before
+/// stopTime (OMSimulator: ~1e-12 s) must not produce a derivative blow-up.
+pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
+    let outputs = real_outputs::<M>();
+    let check = |inst: &Instance, t: f64, h: f64| {
+        let (s, y) = inst.get_reals(&outputs);
+        assert_eq!(s, fmi2OK, "{}", inst.log.texts());
+        for (&r, &x) in outputs.iter().zip(&y) {
+            let v = &M::VARIABLES[r as usize];
+            let bound = physical_bound(v.unit);
+            assert!(
+                x.is_finite() && x.abs() <= bound,
+                "{}: '{}' = {x} {} after a step of h = {h:e} s at t = {t} (bound {bound:e})",
+                M::MODEL_IDENTIFIER,
+                v.name,
+                v.unit
+            );
+        }
+    };
+    let drive = |inst: &Instance, t: f64| {
+        for (name, f) in &fixture.inputs {
+            assert_eq!(inst.set_reals(&[vr::<M>(name)], &[f(t)]), fmi2OK);
+        }
+    };
+    let mut hs: Vec<f64> = (-12..=0).map(|e| 10f64.powi(e)).collect();
+    hs.extend([3e-3, 0.3]);
+    for &h in &hs {
+        let inst = ready::<M>(lib, fixture);
+        // A normal run up to 0.5 s, then steps of h (10 of them, and to 2 s for h >= 0.1 s).
+        let mut t = 0.0;
+        for _ in 0..500 {
+            drive(&inst, t);
+            assert_eq!(inst.step(t, 1e-3), fmi2OK, "{}", inst.log.texts());
+            t += 1e-3;
+        }
+        for _ in 0..10 {
+            drive(&inst, t);
+            assert_eq!(inst.step(t, h), fmi2OK, "h = {h:e}: {}", inst.log.texts());
+            t += h;
+            check(&inst, t, h);
+        }
+    }
+    // A seeded log-uniform mix over 1e-12 .. 1 s (SplitMix64: deterministic, no dependency).
+    let mut z: u64 = 0x9E37_79B9_7F4A_7C15;
+    let mut uniform = move || {
+        z = z.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut x = z;
+        x = (x ^ (x >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((x ^ (x >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let inst = ready::<M>(lib, fixture);
+    let mut t = 0.0;
+    for _ in 0..300 {
+        let h = 10f64.powf(-12.0 + 12.0 * uniform());
+        drive(&inst, t);
+        assert_eq!(inst.step(t, h), fmi2OK, "h = {h:e}: {}", inst.log.texts());
+        t += h;
+        check(&inst, t, h);
+    }
 }
 
 fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
@@ -798,13 +999,17 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
     let Some((name, value)) = &fixture.refused_by_initialize else {
         return;
     };
+    // On top of the fixture's setup (the refused value may be one the set-up profile or
+    // mode uses).
     let inst = Instance::new(lib, &model_description::guid::<M>());
-    assert_eq!(
-        set_value::<M>(&inst, name, value),
-        fmi2OK,
-        "{}",
-        inst.log.texts()
-    );
+    for (setup_name, setup_value) in fixture.setup.iter().chain([(*name, value.clone())].iter()) {
+        assert_eq!(
+            set_value::<M>(&inst, setup_name, setup_value),
+            fmi2OK,
+            "{}",
+            inst.log.texts()
+        );
+    }
     assert_eq!(inst.setup(0.0, None), fmi2OK);
     assert_eq!(inst.enter_init(), fmi2OK);
     expect_error(&inst, inst.exit_init(), name);

@@ -90,7 +90,7 @@ fn kernel() {
 fn main() {
     kernel();
     let p = |name: &str| Road {
-        profile: name.into(),
+        profile: fmu_road::profile(name),
         ..Road::default()
     };
     bench("iso8608 (400 harmonics, default)", p("iso8608"));
@@ -172,7 +172,10 @@ fn c_abi() {
         ("iso8608", 1000),
     ] {
         let inst = Instance::new(&lib, &guid);
-        assert_eq!(inst.set_string(vr::<Road>("profile"), profile), 0);
+        assert_eq!(
+            inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile(profile)]),
+            0
+        );
         assert_eq!(
             inst.set_integers(&[vr::<Road>("random.harmonics")], &[n]),
             0

@@ -5,8 +5,10 @@ use fmu_road::Road;
 
 fn fixture() -> Fixture {
     Fixture {
-        refused_by_initialize: Some(("profile", Value::String("no_such_profile"))),
-        setup: vec![("profile", Value::String("sine"))],
+        // A profile that is no item is refused by fmi2SetInteger already (the suite checks
+        // every selector); a parameter of the chosen profile is checked at initialization.
+        refused_by_initialize: Some(("sine.frequency", Value::Real(0.0))),
+        setup: vec![("profile", Value::Integer(fmu_road::profile("sine")))],
         inputs: vec![],
     }
 }
@@ -21,4 +23,24 @@ fn road_conforms_to_fmi2_cs() {
 #[test]
 fn road_survives_a_thousand_load_unload_cycles() {
     load_unload_cycles::<Road>(&built_library("fmu_road"), &fixture(), 1000);
+}
+
+/// Every profile (not only the fixture's sine) stays bounded for any step size down to
+/// 1e-12 s; the forming filter's dz_road was a finite difference over the step before.
+#[test]
+fn every_profile_takes_any_step_size() {
+    // SAFETY: the library built from this crate.
+    let lib = unsafe { Library::load(&built_library("fmu_road")) };
+    for item in fmu_road::PROFILE.items {
+        let fixture = Fixture {
+            refused_by_initialize: None,
+            setup: vec![
+                ("profile", Value::Integer(fmu_road::profile(item.name))),
+                ("offset", Value::Real(-3.0)),
+                ("bump.start", Value::Real(0.2)),
+            ],
+            inputs: vec![],
+        };
+        fmi_cs::testing::any_step_size::<Road>(&lib, &fixture);
+    }
 }
