@@ -1,13 +1,17 @@
 #!/usr/bin/env bash
 # All the tests: format and lint, Rust (unit, closed-form physics, FMI conformance through
-# the C ABI), packaging of dist/*.fmu, and the FMPy-driven Python tests (reference systems
-# against the seeds, libcosim interoperability included).
+# the C ABI), packaging of dist/*.fmu for every platform, the conformance suite on the
+# shipped win64 DLLs under Wine and the aarch64-linux libraries under qemu-user, and the
+# FMPy-driven Python tests (reference systems against the seeds, libcosim interoperability,
+# win64 metrics under Wine against linux64).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/python-env.sh
+bash scripts/cross-toolchains.sh
 
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings
 cargo test --workspace --release
-cargo run --release -p packaging
-"$PYTHON" -m pytest tests -q
+cargo run --release -p packaging -- --all-platforms
+bash scripts/test-foreign.sh
+FMU_CROSS_TESTS=1 "$PYTHON" -m pytest tests -q

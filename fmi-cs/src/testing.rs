@@ -176,12 +176,20 @@ impl Library {
     }
 }
 
-/// Where cargo put the library of the crate whose integration test is running
-/// (`target/<profile>/deps/`, beside the test executable).
+/// The library the conformance tests load: by default the one cargo built beside the test
+/// executable (`target/<profile>/deps/`); with `FMI_CS_TEST_LIBRARY_DIR` set, the file of
+/// that name in that directory, so the tests run against the binaries shipped in `dist/`
+/// (for another platform too: a Windows test executable under Wine loads the shipped DLL).
 pub fn built_library(crate_lib_name: &str) -> PathBuf {
+    use std::env::consts::{DLL_PREFIX, DLL_SUFFIX};
+    let file = format!("{DLL_PREFIX}{crate_lib_name}{DLL_SUFFIX}");
+    if let Some(dir) = std::env::var_os("FMI_CS_TEST_LIBRARY_DIR") {
+        let path = PathBuf::from(dir).join(&file);
+        assert!(path.exists(), "{} does not exist", path.display());
+        return path;
+    }
     let exe = std::env::current_exe().expect("test executable path");
     let deps = exe.parent().expect("deps directory");
-    let file = format!("lib{crate_lib_name}.so");
     [deps.join(&file), deps.parent().unwrap().join(&file)]
         .into_iter()
         .find(|p| p.exists())
@@ -311,6 +319,24 @@ impl<'a> Instance<'a> {
 
     pub fn set_reals(&self, vrs: &[u32], values: &[f64]) -> fmi2Status {
         unsafe { (self.lib.set_real)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
+    }
+
+    pub fn get_integers(&self, vrs: &[u32]) -> (fmi2Status, Vec<i32>) {
+        let mut out = vec![0; vrs.len()];
+        let s =
+            unsafe { (self.lib.get_integer)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+
+    pub fn get_booleans(&self, vrs: &[u32]) -> (fmi2Status, Vec<fmi2Boolean>) {
+        let mut out = vec![0; vrs.len()];
+        let s =
+            unsafe { (self.lib.get_boolean)(self.c, vrs.as_ptr(), vrs.len(), out.as_mut_ptr()) };
+        (s, out)
+    }
+
+    pub fn set_booleans(&self, vrs: &[u32], values: &[fmi2Boolean]) -> fmi2Status {
+        unsafe { (self.lib.set_boolean)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr()) }
     }
 
     pub fn set_integers(&self, vrs: &[u32], values: &[i32]) -> fmi2Status {

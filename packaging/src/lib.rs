@@ -14,19 +14,9 @@ use std::process::Command;
 /// The crates that hold FMUs; each library may carry several models.
 pub const FMU_CRATES: &[&str] = &["fmu-road", "fmu-plant", "fmu-damper", "fmu-controller"];
 
-/// Platform folder of the FMI 2.0 standard for the machine we build on.
-pub const PLATFORM: &str = "linux64";
-
-/// Shared libraries an FMU binary may depend on: the C runtime and the loader.
-pub const ALLOWED_NEEDED: &[&str] = &[
-    "libc.so.6",
-    "libm.so.6",
-    "libgcc_s.so.1",
-    "ld-linux-x86-64.so.2",
-    "libpthread.so.0",
-    "libdl.so.2",
-    "librt.so.1",
-];
+pub mod binary_check;
+pub mod platforms;
+pub mod runners;
 
 #[derive(Debug, Clone)]
 pub struct Described {
@@ -120,48 +110,6 @@ pub fn describe_library(path: &Path) -> Result<Vec<Described>, String> {
     Ok(models)
 }
 
-pub struct ElfReport {
-    pub exported_functions: Vec<String>,
-    pub needed: Vec<String>,
-}
-
-/// Dynamic symbols a library defines and the shared libraries it needs.
-pub fn elf_report(path: &Path) -> Result<ElfReport, String> {
-    use object::read::elf::{Dyn, ElfFile64, FileHeader};
-    use object::{Object, ObjectSymbol};
-    let data = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let elf = ElfFile64::<object::Endianness>::parse(&*data).map_err(|e| e.to_string())?;
-    let mut exported_functions: Vec<String> = elf
-        .dynamic_symbols()
-        .filter(|s| s.is_definition() && s.is_global())
-        .filter_map(|s| s.name().ok().map(str::to_string))
-        .collect();
-    exported_functions.sort();
-    let endian = elf.endian();
-    let header = elf.elf_header();
-    let mut needed = Vec::new();
-    let sections = header.sections(endian, &*data).map_err(|e| e.to_string())?;
-    if let Some((dynamic, index)) = sections
-        .dynamic(endian, &*data)
-        .map_err(|e| e.to_string())?
-    {
-        // `dynamic` also names the string table its entries point into.
-        let strings = sections
-            .strings(endian, &*data, index)
-            .map_err(|e| e.to_string())?;
-        for entry in dynamic {
-            if entry.d_tag(endian) as u32 == object::elf::DT_NEEDED {
-                let name = entry.string(endian, strings).map_err(|e| e.to_string())?;
-                needed.push(String::from_utf8_lossy(name).into_owned());
-            }
-        }
-    }
-    Ok(ElfReport {
-        exported_functions,
-        needed,
-    })
-}
-
 type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char);
 
 #[repr(C)]
@@ -245,8 +193,18 @@ pub fn check_binary_accepts(path: &Path, model: &Described) -> Result<(), String
     Ok(())
 }
 
+/// One shipped binary inside an archive: `binaries/<folder>/<ModelIdentifier>.<extension>`.
+/// The same bytes may appear under several folders (FMI 2.0 and FMI 3.0 platform names).
+#[derive(Debug, Clone, Copy)]
+pub struct ArchiveBinary<'a> {
+    pub folder: &'a str,
+    pub extension: &'a str,
+    pub bytes: &'a [u8],
+}
+
 /// A `.fmu` archive: fixed entry order and timestamps, so the same inputs give the same bytes.
-pub fn fmu_archive(model: &Described, binary: &[u8]) -> Result<Vec<u8>, String> {
+/// Binaries go in the order given, between the description and the documentation.
+pub fn fmu_archive(model: &Described, binaries: &[ArchiveBinary]) -> Result<Vec<u8>, String> {
     use zip::write::SimpleFileOptions;
     let mut buffer = std::io::Cursor::new(Vec::new());
     {
@@ -255,20 +213,23 @@ pub fn fmu_archive(model: &Described, binary: &[u8]) -> Result<Vec<u8>, String> 
             .compression_method(zip::CompressionMethod::Deflated)
             .last_modified_time(zip::DateTime::default())
             .unix_permissions(0o644);
-        let entries: [(String, &[u8]); 3] = [
-            (
-                "modelDescription.xml".into(),
-                model.model_description.as_bytes(),
-            ),
-            (
-                format!("binaries/{PLATFORM}/{}.so", model.model_identifier),
-                binary,
-            ),
-            (
-                "documentation/index.html".into(),
-                model.documentation.as_bytes(),
-            ),
-        ];
+        let mut entries: Vec<(String, &[u8])> = vec![(
+            "modelDescription.xml".into(),
+            model.model_description.as_bytes(),
+        )];
+        for binary in binaries {
+            entries.push((
+                format!(
+                    "binaries/{}/{}.{}",
+                    binary.folder, model.model_identifier, binary.extension
+                ),
+                binary.bytes,
+            ));
+        }
+        entries.push((
+            "documentation/index.html".into(),
+            model.documentation.as_bytes(),
+        ));
         for (name, bytes) in entries {
             zip.start_file(name, options).map_err(|e| e.to_string())?;
             zip.write_all(bytes).map_err(|e| e.to_string())?;
@@ -294,8 +255,20 @@ mod tests {
 
     #[test]
     fn archives_are_reproducible_and_laid_out_as_fmi_requires() {
-        let a = fmu_archive(&model(), b"\x7fELF binary").unwrap();
-        let b = fmu_archive(&model(), b"\x7fELF binary").unwrap();
+        let binaries = [
+            ArchiveBinary {
+                folder: "linux64",
+                extension: "so",
+                bytes: b"\x7fELF binary",
+            },
+            ArchiveBinary {
+                folder: "win64",
+                extension: "dll",
+                bytes: b"MZ binary",
+            },
+        ];
+        let a = fmu_archive(&model(), &binaries).unwrap();
+        let b = fmu_archive(&model(), &binaries).unwrap();
         assert_eq!(a, b, "same inputs, same bytes");
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
         let names: Vec<String> = (0..zip.len())
@@ -306,6 +279,7 @@ mod tests {
             [
                 "modelDescription.xml",
                 "binaries/linux64/Toy.so",
+                "binaries/win64/Toy.dll",
                 "documentation/index.html"
             ]
         );

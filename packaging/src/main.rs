@@ -1,55 +1,154 @@
-//! `cargo run --release -p packaging`: build every FMU library and write `dist/*.fmu`.
+//! `cargo run --release -p packaging [dist-dir] [--all-platforms]`: build every FMU library
+//! for every platform whose toolchain is installed and write `dist/*.fmu`.
+//!
+//! `--all-platforms` (the release) fails instead of skipping a platform. The environment
+//! variable `FMU_PLATFORMS=linux64,win64` restricts the build to the platforms named.
+//!
+//! `cargo run --release -p packaging -- cargo <platform> <subcommand> [args]` runs cargo for
+//! that platform's target with the same toolchain set-up as the shipped build, and with its
+//! runner (Wine, qemu-user) as the target runner: `... cargo win64 test -p fmu-road --test
+//! conformance` runs the conformance suite as a Windows program.
 
+use packaging::binary_check::{check_slices, inspect};
+use packaging::platforms::{build_shipped, toolchain, Platform, Runner, PLATFORMS};
+use packaging::runners::foreign_guid_check;
 use packaging::*;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-fn run(dist: &Path) -> Result<(), String> {
+struct Built {
+    platform: &'static Platform,
+    dir: PathBuf,
+    compiler: Option<PathBuf>,
+}
+
+fn wanted(platform: &Platform) -> bool {
+    match std::env::var("FMU_PLATFORMS") {
+        Ok(list) => list.split(',').any(|p| p.trim() == platform.name),
+        Err(_) => true,
+    }
+}
+
+fn build_platforms(all_required: bool) -> Result<Vec<Built>, String> {
     let root = workspace_root();
-    let shipped_dir = root.join("target");
+    let mut built = Vec::new();
+    for &platform in PLATFORMS {
+        if !wanted(platform) {
+            eprintln!("  {}: skipped (not in FMU_PLATFORMS)", platform.name);
+            continue;
+        }
+        let tools = match toolchain(platform, &root).and_then(|t| {
+            if platform.runner == Runner::Wine || platform.runner == Runner::Qemu {
+                packaging::runners::runner_program(platform)?;
+            }
+            Ok(t)
+        }) {
+            Ok(tools) => tools,
+            Err(why) if !all_required => {
+                eprintln!("  {}: skipped: {why}", platform.name);
+                continue;
+            }
+            Err(why) => return Err(format!("{}: {why}", platform.name)),
+        };
+        let started = std::time::Instant::now();
+        let dir = build_shipped(platform, &tools, FMU_CRATES, &root)?;
+        eprintln!(
+            "  {}: built in {:.0} s",
+            platform.name,
+            started.elapsed().as_secs_f64()
+        );
+        built.push(Built {
+            platform,
+            dir,
+            compiler: tools.linker.clone(),
+        });
+    }
+    if built.first().map(|b| b.platform.name) != Some("linux64") {
+        return Err("the host platform linux64 must be built (FMU_PLATFORMS?)".into());
+    }
+    Ok(built)
+}
+
+fn run(dist: &Path, all_required: bool) -> Result<(), String> {
+    let root = workspace_root();
     let describe_dir = root.join("target").join("describe");
-    eprintln!("building FMU libraries (describe build, then shipped build)...");
+    eprintln!("building FMU libraries (describe build for the host, then shipped builds)...");
     cargo_build(FMU_CRATES, true, &describe_dir)?;
-    cargo_build(FMU_CRATES, false, &shipped_dir)?;
+    let built = build_platforms(all_required)?;
+    eprintln!(
+        "platforms: {}",
+        built
+            .iter()
+            .map(|b| b.platform.name)
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
 
     std::fs::create_dir_all(dist).map_err(|e| format!("{}: {e}", dist.display()))?;
     let mut tables = String::new();
     for krate in FMU_CRATES {
-        let lib = library_file_name(krate);
-        let models = describe_library(&describe_dir.join("release").join(&lib))?;
+        let models =
+            describe_library(&describe_dir.join("release").join(library_file_name(krate)))?;
         if models.is_empty() {
             eprintln!("  {krate}: carries no model yet, skipped");
             continue;
         }
-        let shipped = shipped_dir.join("release").join(&lib);
-        let report = elf_report(&shipped)?;
-        let extra: Vec<_> = report
-            .exported_functions
-            .iter()
-            .filter(|s| !fmi_cs::FMI2_CS_FUNCTIONS.contains(&s.as_str()))
-            .collect();
-        let missing: Vec<_> = fmi_cs::FMI2_CS_FUNCTIONS
-            .iter()
-            .filter(|s| !report.exported_functions.iter().any(|e| e == *s))
-            .collect();
-        if !extra.is_empty() || !missing.is_empty() {
-            return Err(format!(
-                "{lib}: exports beyond FMI {extra:?}, missing {missing:?}"
-            ));
+        let guids: Vec<&str> = models.iter().map(|m| m.guid.as_str()).collect();
+        let mut binaries = Vec::new();
+        for b in &built {
+            let path = b.dir.join(b.platform.library_file_name(krate));
+            let slices = inspect(&path)?;
+            check_slices(&slices, fmi_cs::FMI2_CS_FUNCTIONS, |l| {
+                b.platform.is_system_library(l)
+            })
+            .map_err(|e| format!("{}: {e}", path.display()))?;
+            for s in &slices {
+                eprintln!(
+                    "  {krate} {} {}: {} exports, needs {}; runs on {}",
+                    b.platform.name,
+                    s.architecture,
+                    s.exports.len(),
+                    s.libraries.join(" "),
+                    s.minimum_os
+                );
+            }
+            match b.platform.runner {
+                Runner::Native => {
+                    for model in &models {
+                        check_binary_accepts(&path, model)?;
+                    }
+                }
+                Runner::Wine | Runner::Qemu => {
+                    let compiler = b
+                        .compiler
+                        .as_ref()
+                        .expect("cross platforms have a compiler");
+                    foreign_guid_check(&root, b.platform, compiler, &path, &guids)?;
+                }
+                Runner::None => {}
+            }
+            let bytes = std::fs::read(&path).map_err(|e| e.to_string())?;
+            // The checked bytes, where the tests of foreign binaries load them from (the
+            // build directory itself is rebuilt by those tests with test features).
+            let shipped = root.join("target/shipped").join(b.platform.name);
+            std::fs::create_dir_all(&shipped).map_err(|e| e.to_string())?;
+            std::fs::write(shipped.join(b.platform.library_file_name(krate)), &bytes)
+                .map_err(|e| e.to_string())?;
+            binaries.push((b.platform, bytes));
         }
-        if let Some(bad) = report
-            .needed
+        // FMI 2.0 archives: only the platforms FMI 2.0 names.
+        let entries: Vec<ArchiveBinary> = binaries
             .iter()
-            .find(|n| !ALLOWED_NEEDED.contains(&n.as_str()))
-        {
-            return Err(format!(
-                "{lib}: depends on {bad}, which is not the C runtime"
-            ));
-        }
-        let binary = std::fs::read(&shipped).map_err(|e| e.to_string())?;
+            .filter_map(|(p, bytes)| {
+                p.fmi2_folder.map(|folder| ArchiveBinary {
+                    folder,
+                    extension: p.extension,
+                    bytes,
+                })
+            })
+            .collect();
         for model in &models {
-            check_binary_accepts(&shipped, model)?;
-            let archive = fmu_archive(model, &binary)?;
+            let archive = fmu_archive(model, &entries)?;
             let name = format!("{}.fmu", model.model_identifier);
             std::fs::write(dist.join(&name), &archive).map_err(|e| e.to_string())?;
             tables.push_str(&format!(
@@ -67,12 +166,73 @@ fn run(dist: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// `packaging cargo <platform> <subcommand> [args]`, for the tests of foreign binaries.
+fn cross_cargo_command(args: &[String]) -> Result<(), String> {
+    let root = workspace_root();
+    let [platform, subcommand, rest @ ..] = args else {
+        return Err("usage: packaging cargo <platform> <subcommand> [args]".into());
+    };
+    let platform = PLATFORMS
+        .iter()
+        .find(|p| p.name == platform)
+        .ok_or_else(|| format!("unknown platform {platform}"))?;
+    let tools = toolchain(platform, &root)?;
+    let target_dir = root.join("target/cross");
+    let mut runner = Vec::new();
+    if platform.runner == Runner::Wine || platform.runner == Runner::Qemu {
+        let compiler = tools
+            .linker
+            .as_ref()
+            .expect("cross platforms have a compiler");
+        packaging::runners::prepare_runner(&root, platform, compiler)?;
+        runner = packaging::runners::runner_prefix(platform)?;
+    }
+    for (target, std) in platform.rust_targets.iter().zip(&tools.std) {
+        let mut cmd = packaging::platforms::cross_cargo(
+            platform,
+            &tools,
+            target,
+            std,
+            subcommand,
+            &root,
+            &target_dir,
+        )?;
+        if !runner.is_empty() {
+            let key = target.to_ascii_uppercase().replace('-', "_");
+            cmd.env(format!("CARGO_TARGET_{key}_RUNNER"), runner.join(" "))
+                .envs(packaging::runners::runner_env(&root, platform));
+        }
+        let status = cmd.args(rest).status().map_err(|e| e.to_string())?;
+        if !status.success() {
+            return Err(format!(
+                "cargo {subcommand} --target {target} failed ({status})"
+            ));
+        }
+    }
+    Ok(())
+}
+
 fn main() -> ExitCode {
-    let dist = std::env::args()
-        .nth(1)
-        .map(Into::into)
-        .unwrap_or_else(|| workspace_root().join("dist"));
-    match run(&dist) {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    if args.first().map(String::as_str) == Some("cargo") {
+        return match cross_cargo_command(&args[1..]) {
+            Ok(()) => ExitCode::SUCCESS,
+            Err(e) => {
+                eprintln!("packaging cargo: {e}");
+                ExitCode::FAILURE
+            }
+        };
+    }
+    let mut dist = workspace_root().join("dist");
+    let mut all_required = false;
+    for arg in std::env::args().skip(1) {
+        if arg == "--all-platforms" {
+            all_required = true;
+        } else {
+            dist = arg.into();
+        }
+    }
+    match run(&dist, all_required) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("packaging failed: {e}");

@@ -20,12 +20,13 @@ def fmus(dist=DIST):
     return {p.name: p for p in sorted(pathlib.Path(dist).glob("*.fmu"))}
 
 
-def fmpy_runner(dist=DIST, progress=False):
-    """`run(system, record=())` with our FMPy master on the FMUs of `dist`."""
+def fmpy_runner(dist=DIST, progress=False, platform=None):
+    """`run(system, record=())` with our FMPy master on the FMUs of `dist` (their `platform`
+    binaries, see `master.simulate`)."""
     available = fmus(dist)
 
     def run(system: ssp.System, record=()):
-        return master.simulate(system, available, record=record, progress=progress)
+        return master.simulate(system, available, record=record, progress=progress, platform=platform)
 
     return run
 
