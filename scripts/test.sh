@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # All the tests: format and lint, Rust (unit, closed-form physics, FMI conformance through
-# the C ABI), packaging of dist/*.fmu for every platform, the conformance suite on the
+# the C ABI), packaging of dist/*.fmu (linux64, win64, aarch64-linux), the conformance suite on the
 # shipped win64 DLLs under Wine and the aarch64-linux libraries under qemu-user, and the
 # FMPy-driven Python tests (reference systems against the seeds, libcosim interoperability,
 # win64 metrics under Wine against linux64).
@@ -12,6 +12,8 @@ bash scripts/cross-toolchains.sh
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings
 cargo test --workspace --release
-cargo run --release -p packaging -- --all-platforms
+# darwin64 (two more std builds, checked only: it cannot run here) is left to release.sh to
+# keep CI well under 20 minutes; every other platform must build.
+FMU_PLATFORMS=linux64,win64,aarch64-linux cargo run --release -p packaging -- --all-platforms
 bash scripts/test-foreign.sh
 FMU_CROSS_TESTS=1 "$PYTHON" -m pytest tests -q

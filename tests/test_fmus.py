@@ -1,5 +1,6 @@
 """Every packaged FMU, as an FMI importer sees it: FMPy validates and simulates it."""
 
+import os
 import zipfile
 
 import fmpy
@@ -24,6 +25,14 @@ def test_archive_layout(fmu):
         xml = z.read("modelDescription.xml")
     assert names[0] == "modelDescription.xml"
     assert f"binaries/linux64/{fmu.stem}.so" in names
+    # scripts/test.sh builds win64 too (FMU_CROSS_TESTS=1); the release adds darwin64.
+    if os.environ.get("FMU_CROSS_TESTS") == "1":
+        assert f"binaries/win64/{fmu.stem}.dll" in names
+    binaries = sorted(n for n in names if n.startswith("binaries/"))
+    expected = {"linux64": ".so", "win64": ".dll", "darwin64": ".dylib"}
+    for n in binaries:
+        _, folder, file = n.split("/")
+        assert file == fmu.stem + expected[folder], n
     assert "documentation/index.html" in names
     assert all("\\" not in n and not n.startswith("./") for n in names)
     assert not xml.startswith(b"\xef\xbb\xbf"), "no UTF-8 BOM"

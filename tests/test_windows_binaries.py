@@ -1,25 +1,32 @@
-"""The win64 binaries of dist/ run as a Windows importer runs them: FMPy's remoting loads
-each FMU's `binaries/win64/<id>.dll` in FMPy's own Windows server under Wine, and our master
-drives the Motorcycle and Truck reference systems through it. Their metrics must equal the
-Linux binaries' within 1e-12 relative (the same Rust source, but msvcrt's libm instead of
-glibc's). Needs wine64 (scripts/cross-toolchains.sh); with FMU_CROSS_TESTS=1 (scripts/test.sh)
-a missing Wine or win64 binary is a failure, not a skip."""
+"""The win64 binaries of dist/ against the linux64 ones on the Motorcycle and Truck reference
+systems: `fmi-cs`'s `cosim_driver` (a fixed-step master on the C ABI), built for Windows and
+run under Wine on each FMU's `binaries/win64/<id>.dll`, and built for Linux on
+`binaries/linux64/<id>.so`, runs the same plan (the Python master's schedule,
+tests/cosim/driver.py). The metrics must agree within 1e-12 relative (same Rust source;
+msvcrt's libm instead of glibc's). The Linux driver must also reproduce our FMPy master
+exactly, so the comparison is of the reference systems as the runner computes them.
+
+FMPy's own win64-on-Linux remoting cannot run these systems: its Windows server always
+listens on one fixed TCP port, so only one remoted FMU can be live per machine.
+
+Needs Wine and the Windows driver (scripts/test-foreign.sh builds it); with FMU_CROSS_TESTS=1
+(scripts/test.sh) a missing prerequisite is a failure, not a skip."""
 
 import math
 import os
 import pathlib
+import shutil
 import zipfile
 
 import pytest
 
 from conftest import ROOT, all_fmus
-from cosim import runs
+from cosim import driver, runs
 from cosim.systems import motorcycle as mc
 from cosim.systems import truck
 
 RELATIVE = 1e-12
-# One passive and one controlled variant of each system (a remoted run costs one TCP round
-# trip per FMI call, about 20x a native run).
+# One passive and one controlled variant of each system.
 MOTORCYCLE = ("Motorcycle_passive", "Motorcycle_balance_delay20_chatter")
 TRUCK = ("Truck_passive_gravel15", "Truck_hb100_gravel15")
 
@@ -32,18 +39,19 @@ def _missing(why):
 
 @pytest.fixture(scope="module")
 def wine(dist):
-    """Wine's environment for the remoting server (the same as packaging's GUID check)."""
-    bin_dir = ROOT / "target" / "cross" / "bin"
+    """Wine's environment (the same as packaging's GUID check: the ProcessPrng shim)."""
     shim = ROOT / "target" / "cross" / "runners" / "win64" / "bcryptprimitives.dll"
-    if not (bin_dir / "wine64").exists() or not shim.exists():
-        _missing("no wine64 or ProcessPrng shim: run scripts/cross-toolchains.sh and packaging")
+    exe = pathlib.Path(driver.driver_command("win64")[-1])
+    if shutil.which("wine") is None or not shim.exists() or not exe.exists():
+        _missing("no wine, ProcessPrng shim or Windows cosim_driver: run scripts/test-foreign.sh")
+    if not pathlib.Path(driver.driver_command("linux64")[0]).exists():
+        _missing("no Linux cosim_driver: cargo build --release -p fmi-cs --features testing --example cosim_driver")
     for fmu in all_fmus():
         with zipfile.ZipFile(fmu) as z:
             if f"binaries/win64/{fmu.stem}.dll" not in z.namelist():
                 _missing(f"{fmu.name} carries no win64 binary (packaging skipped win64)")
     saved = dict(os.environ)
     os.environ.update({
-        "PATH": f"{bin_dir}{os.pathsep}{os.environ['PATH']}",
         "WINEPREFIX": str(ROOT / "target" / "wine-prefix"),
         "WINEDEBUG": "-all",
         "WINEDLLOVERRIDES": "mscoree,mshtml=;bcryptprimitives=n,b",
@@ -60,13 +68,19 @@ def _close(a, b):
 
 def _compare(module, names, dist):
     variants = module.systems(dist)
-    linux = runs.fmpy_runner(dist)
-    windows = runs.fmpy_runner(dist, platform="win64")
+    fmus = runs.fmus(dist)
+    fmpy_master = runs.fmpy_runner(dist)
     rows = []
     for name in names:
         system = variants[name]
-        m_linux = module.metrics(linux(system, record=module.record(system)))
-        m_windows = module.metrics(windows(system, record=module.record(system)))
+        record = module.record(system)
+        linux = driver.simulate(system, fmus, record=record, platform="linux64")
+        reference = fmpy_master(system, record=record)
+        for signal in reference.dtype.names:
+            assert (linux[signal] == reference[signal]).all(), f"{name}: driver != FMPy master on {signal}"
+        windows = driver.simulate(system, fmus, record=record, platform="win64")
+        m_linux = module.metrics(linux)
+        m_windows = module.metrics(windows)
         assert m_linux.keys() == m_windows.keys()
         for key, a in m_linux.items():
             b = m_windows[key]

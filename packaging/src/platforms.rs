@@ -299,11 +299,9 @@ pub fn build_shipped(
     crates: &[&str],
     root: &Path,
 ) -> Result<PathBuf, String> {
-    if platform.linker == Linker::Host {
-        let target_dir = root.join("target");
-        crate::cargo_build(crates, false, &target_dir)?;
-        return Ok(target_dir.join("release"));
-    }
+    // The host platform too is built with an explicit --target, so that its flags (path
+    // remapping) apply to the shipped library and not to build scripts, and its artifacts
+    // do not collide with the test builds in target/release.
     let target_dir = root.join("target/cross");
     let mut per_target = Vec::new();
     for (target, std) in platform.rust_targets.iter().zip(&tools.std) {
@@ -406,6 +404,8 @@ pub fn cross_cargo(
             );
             flags.push("-Clinker-flavor=ld64.lld".into());
             flags.push(format!("-Clink-arg=-L{}/usr/lib", sdk.display()));
+            // rustc would otherwise ask `xcrun` (absent here) for the SDK.
+            cmd.env("SDKROOT", sdk);
             let deployment = MACOS_DEPLOYMENT_TARGET
                 .iter()
                 .find(|(t, _)| *t == target)
@@ -430,18 +430,33 @@ fn cross_build(
     root: &Path,
     target_dir: &Path,
 ) -> Result<(), String> {
+    if platform.linker == Linker::Ld64Lld {
+        // A dylib records its own install name, by default the absolute path it was linked
+        // at (a build-machine path in the shipped bytes). Each library gets the relocatable
+        // `@rpath/<file>` instead, one `cargo rustc` per crate since the name differs.
+        for krate in crates {
+            let mut cmd = cross_cargo(platform, tools, target, std, "rustc", root, target_dir)?;
+            cmd.args(["-p", krate, "--lib", "--"]).arg(format!(
+                "-Clink-args=-install_name @rpath/{}",
+                platform.library_file_name(krate)
+            ));
+            run_cargo(cmd, platform, target)?;
+        }
+        return Ok(());
+    }
     let mut cmd = cross_cargo(platform, tools, target, std, "build", root, target_dir)?;
     for krate in crates {
         cmd.args(["-p", krate]);
     }
-    eprintln!(
-        "  {}: cargo build --target {target} ({std:?})",
-        platform.name
-    );
+    run_cargo(cmd, platform, target)
+}
+
+fn run_cargo(mut cmd: Command, platform: &Platform, target: &str) -> Result<(), String> {
+    eprintln!("  {}: cargo --target {target}", platform.name);
     let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
     if status.success() {
         Ok(())
     } else {
-        Err(format!("cargo build --target {target} failed ({status})"))
+        Err(format!("cargo --target {target} failed ({status})"))
     }
 }

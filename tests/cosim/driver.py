@@ -30,7 +30,9 @@ def _wine_path(path):
 def _value(v, value):
     if v.type == "Boolean":
         return "1" if value in (True, 1, "true", "1") else "0"
-    return repr(value) if v.type == "Real" else str(value)
+    if v.type == "Real":
+        return repr(float(value))
+    return str(int(value)) if v.type == "Integer" else str(value)
 
 
 def plan(system, fmus, record, platform, unzip_root, schedule="ordered"):

@@ -26,26 +26,12 @@ from fmpy.fmi2 import FMU2Slave
 from . import ssp
 
 
-def _remote_win64(unzipdir):
-    """Make an extracted FMU run its win64 binary: FMPy's own remoting (its linux64 client
-    library in place of ours, talking over TCP to its Windows server, which loads our DLL
-    under Wine; needs `wine64` on PATH)."""
-    from fmpy.util import add_remoting
-
-    shutil.rmtree(pathlib.Path(unzipdir) / "binaries" / "linux64")
-    add_remoting(unzipdir, host_platform="linux64", remote_platform="win64")
-
-
 class _Slave:
-    def __init__(self, component, fmu_path, unzip_root, platform=None):
+    def __init__(self, component, fmu_path, unzip_root):
         self.name = component.name
         self.md = fmpy.read_model_description(str(fmu_path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         unzipdir = fmpy.extract(str(fmu_path), unzipdir=str(unzip_root / component.name))
-        if platform == "win64":
-            _remote_win64(unzipdir)
-        elif platform is not None:
-            raise ValueError(f"platform {platform!r}: only win64 can be run through remoting")
         self.fmu = FMU2Slave(
             guid=self.md.guid,
             unzipDirectory=unzipdir,
@@ -179,8 +165,7 @@ def recorded_signals(system, record=()):
     return signals
 
 
-def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress=False, schedule="ordered",
-             platform=None):
+def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress=False, schedule="ordered"):
     """Run `system` with the FMU files in `fmus` (file name -> path).
 
     `schedule`: "ordered" (default) visits components in feedthrough order as described
@@ -192,9 +177,6 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
     "component.variable" of its source) and every extra "component.variable" in `record`
     (Real, or Integer/Boolean outputs such as a controller's `switch_count`, as floats),
     sampled after each communication step (and at the start).
-
-    `platform="win64"` runs every FMU's Windows binary instead of the host's, under Wine
-    through FMPy's remoting (see `_remote_win64`).
     """
     stop = system.stop_time if stop_time is None else stop_time
     h = system.step_size
@@ -203,7 +185,7 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
     slaves = {}
     try:
         for c in system.components:
-            slaves[c.name] = _Slave(c, fmus[c.fmu], unzip_root, platform)
+            slaves[c.name] = _Slave(c, fmus[c.fmu], unzip_root)
         for s in slaves.values():
             s.instantiate(system.start_time, stop)
 

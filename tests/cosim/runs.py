@@ -20,13 +20,12 @@ def fmus(dist=DIST):
     return {p.name: p for p in sorted(pathlib.Path(dist).glob("*.fmu"))}
 
 
-def fmpy_runner(dist=DIST, progress=False, platform=None):
-    """`run(system, record=())` with our FMPy master on the FMUs of `dist` (their `platform`
-    binaries, see `master.simulate`)."""
+def fmpy_runner(dist=DIST, progress=False):
+    """`run(system, record=())` with our FMPy master on the FMUs of `dist`."""
     available = fmus(dist)
 
     def run(system: ssp.System, record=()):
-        return master.simulate(system, available, record=record, progress=progress, platform=platform)
+        return master.simulate(system, available, record=record, progress=progress)
 
     return run
 
