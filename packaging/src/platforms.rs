@@ -460,3 +460,46 @@ fn run_cargo(mut cmd: Command, platform: &Platform, target: &str) -> Result<(), 
         Err(format!("cargo --target {target} failed ({status})"))
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn library_names_follow_cargo_per_platform() {
+        assert_eq!(LINUX64.library_file_name("fmu-road"), "libfmu_road.so");
+        assert_eq!(WIN64.library_file_name("fmu-road"), "fmu_road.dll");
+        assert_eq!(DARWIN64.library_file_name("fmu-road"), "libfmu_road.dylib");
+    }
+
+    #[test]
+    fn system_libraries_are_matched_without_case_and_api_sets_are_system() {
+        assert!(WIN64.is_system_library("KERNEL32.dll"));
+        assert!(WIN64.is_system_library("api-ms-win-core-synch-l1-2-0.dll"));
+        assert!(!WIN64.is_system_library("libgcc_s_seh-1.dll"));
+        assert!(!LINUX64.is_system_library("libstdc++.so.6"));
+        assert!(DARWIN64.is_system_library("/usr/lib/libSystem.B.dylib"));
+    }
+
+    #[test]
+    fn the_table_names_every_platform_once_host_first() {
+        assert_eq!(PLATFORMS[0].linker, Linker::Host);
+        let fmi3: Vec<&str> = PLATFORMS
+            .iter()
+            .flat_map(|p| p.fmi3_platforms.iter().copied())
+            .collect();
+        assert_eq!(
+            fmi3,
+            [
+                "x86_64-linux",
+                "x86_64-windows",
+                "x86_64-darwin",
+                "aarch64-darwin",
+                "aarch64-linux"
+            ]
+        );
+        // aarch64 Linux has no FMI 2.0 folder name; everything else has exactly one.
+        assert_eq!(AARCH64_LINUX.fmi2_folder, None);
+        assert_eq!(DARWIN64.rust_targets.len(), DARWIN64.fmi3_platforms.len());
+    }
+}
