@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # All the tests: format and lint, Rust (unit, closed-form physics, FMI conformance through
-# the C ABI), packaging of dist/*.fmu, and the FMPy-driven Python tests (reference systems
-# against the publications, libcosim interoperability included).
+# the C ABI), packaging of dist/*.fmu (linux64, win64, aarch64-linux), the conformance suite on the
+# shipped win64 DLLs under Wine and the aarch64-linux libraries under qemu-user, and the
+# FMPy-driven Python tests (reference systems against the publications, libcosim interoperability,
+# win64 metrics under Wine against linux64).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source scripts/python-env.sh
+bash scripts/cross-toolchains.sh
 # Headless Chromium loads the trade-off report in tests/test_sweep.py (Debian's package).
 if ! command -v chromium >/dev/null; then
   apt-get update
@@ -14,5 +17,8 @@ fi
 cargo fmt --all --check
 cargo clippy --workspace --all-targets --release -- -D warnings
 cargo test --workspace --release
-cargo run --release -p packaging
-"$PYTHON" -m pytest tests -q
+# darwin64 (two more std builds, checked only: it cannot run here) is left to release.sh to
+# keep CI well under 20 minutes; every other platform must build.
+FMU_PLATFORMS=linux64,win64,aarch64-linux cargo run --release -p packaging -- --all-platforms
+bash scripts/test-foreign.sh
+FMU_CROSS_TESTS=1 "$PYTHON" -m pytest tests -q
