@@ -2,7 +2,7 @@
 systems: `fmi-cs`'s `cosim_driver` (a fixed-step master on the C ABI), built for Windows and
 run under Wine on each FMU's `binaries/win64/<id>.dll`, and built for Linux on
 `binaries/linux64/<id>.so`, runs the same plan (the Python master's schedule,
-tests/cosim/driver.py). The metrics must agree within 1e-12 relative (same Rust source;
+cosim/src/cosim/driver.py). The metrics must agree within 1e-12 relative (same Rust source;
 msvcrt's libm instead of glibc's). The Linux driver must also reproduce our FMPy master
 exactly, so the comparison is of the reference systems as the runner computes them.
 

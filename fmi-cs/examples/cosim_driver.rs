@@ -2,7 +2,7 @@
 //! through their C ABI, for running the same system with the binaries of two platforms
 //! (this program built for Linux, and built for Windows and run under Wine).
 //!
-//! The plan is written by `tests/cosim/driver.py` from the Python master's own schedule
+//! The plan is written by `cosim/src/cosim/driver.py` from the Python master's own schedule
 //! (component order, reads, writes), so both follow one algorithm. One record a line,
 //! fields separated by tabs:
 //!

@@ -37,7 +37,7 @@ fn drift(mut r: Road, h: f64, duration: f64, accumulate: bool, every: usize) -> 
 
 fn road(profile: &str, speed: f64) -> Road {
     Road {
-        profile: profile.into(),
+        profile: fmu_road::profile(profile),
         speed,
         offset: 1.3,
         ..Road::default()
@@ -80,7 +80,7 @@ fn recurrence_stays_within_1e_12_of_the_direct_sum_for_an_hour() {
         (
             "iso8608 D, 30 m/s, 2 ms",
             Road {
-                iso_class: "D".into(),
+                iso_class: fmu_road::iso_class("D"),
                 ..road("iso8608", 30.0)
             },
             2e-3,
