@@ -1,22 +1,27 @@
-#![allow(non_upper_case_globals)] // matching on the C constants of the FMI headers
-//! The bodies of the exported `fmi2*` functions. [`crate::export_fmus!`] writes the
-//! `#[no_mangle]` shims that call these; everything here is generic over the models a
-//! library carries and never lets a panic cross into the importer.
+//! What the FMI 2.0 and FMI 3.0 C ABIs share: the models a library carries, the component
+//! behind an `fmi2Component` / `fmi3Instance`, the one `guard` every call goes through
+//! (state machine, panic containment, logging), argument marshalling, and the FMU-state
+//! calls. [`crate::fmi2`] and [`crate::fmi3`] are thin wrappers over this and over the
+//! instance core ([`crate::instance`]); [`crate::export_fmus!`] writes the `#[no_mangle]`
+//! shims that call them.
 
 use crate::instance::{allowed_states, rejected, Failure, Outcome, Slave, State};
 use crate::logger::{Category, Logger};
 use crate::types::*;
-use crate::{resource, Model};
-use std::ffi::CStr;
+use crate::Model;
+use std::ffi::{c_void, CStr};
 use std::panic::{catch_unwind, AssertUnwindSafe};
 use std::ptr;
 
-/// One model a library can instantiate, chosen by its GUID.
+/// One model a library can instantiate, chosen by its GUID (FMI 2.0) or instantiation
+/// token (FMI 3.0).
 pub struct Entry {
     pub model_identifier: &'static str,
     pub guid: fn() -> String,
+    pub instantiation_token: fn() -> String,
     pub create: fn(Logger, String) -> Box<dyn Slave>,
     pub model_description: fn() -> String,
+    pub model_description3: fn() -> String,
     pub documentation: fn() -> String,
     pub variables_markdown: fn() -> String,
 }
@@ -26,8 +31,10 @@ impl Entry {
         Entry {
             model_identifier: M::MODEL_IDENTIFIER,
             guid: model_description::guid::<M>,
+            instantiation_token: model_description::instantiation_token::<M>,
             create: create::<M>,
             model_description: model_description::model_description_xml::<M>,
+            model_description3: model_description::model_description3_xml::<M>,
             documentation: model_description::documentation_html::<M>,
             variables_markdown: model_description::variables_markdown::<M>,
         }
@@ -38,8 +45,8 @@ fn create<M: Model>(logger: Logger, guid: String) -> Box<dyn Slave> {
     Box::new(crate::instance::Instance::<M>::new(logger, guid))
 }
 
-/// What `fmi2Component` points to. The tag lets a stale or foreign pointer be refused
-/// rather than dereferenced as an instance.
+/// What `fmi2Component` / `fmi3Instance` points to. The tag lets a stale or foreign
+/// pointer be refused rather than dereferenced as an instance.
 struct Component {
     tag: u64,
     slave: Box<dyn Slave>,
@@ -58,8 +65,8 @@ fn panic_text(payload: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// # Safety
-/// `c` must be NULL or a pointer returned by `instantiate` and not yet freed.
-unsafe fn component<'a>(c: fmi2Component) -> Option<&'a mut Component> {
+/// `c` must be NULL or a pointer returned by an instantiate function and not yet freed.
+unsafe fn component<'a>(c: *mut c_void) -> Option<&'a mut Component> {
     let comp = c.cast::<Component>();
     if comp.is_null() || (*comp).tag != COMPONENT_LIVE {
         return None;
@@ -67,13 +74,33 @@ unsafe fn component<'a>(c: fmi2Component) -> Option<&'a mut Component> {
     Some(&mut *comp)
 }
 
+/// The core words its messages in FMI 2.0 terms ("fmi2SetReal: value ... for 'x'"); an
+/// FMI 3.0 caller is told the function it called, and FMI 3.0's names for the calls a
+/// message recommends.
+fn retitle(function: &str, message: String) -> String {
+    if !function.starts_with("fmi3") {
+        return message;
+    }
+    let body = match message.split_once(": ") {
+        Some((head, rest)) if head.starts_with("fmi") && !head.contains(' ') => rest,
+        _ => &message,
+    };
+    let body = body
+        .replace("fmi2SetFMUstate", "fmi3SetFMUState")
+        .replace("fmi2SerializedFMUstateSize", "fmi3SerializedFMUStateSize")
+        .replace("fmi2Reset", "fmi3Reset")
+        .replace("FMI 2.0 CS", "FMI 3.0 CS");
+    format!("{function}: {body}")
+}
+
 /// Run one API call on an instance: check the call is allowed in the current state, run it
-/// with panics caught, log any failure through the importer's logger, and map it to a status.
+/// with panics caught, log any failure through the importer's logger, and map it to a status
+/// (the status codes of FMI 2.0 and 3.0 have the same values).
 ///
 /// # Safety
 /// `c` as for [`component`].
 pub unsafe fn guard(
-    c: fmi2Component,
+    c: *mut c_void,
     function: &'static str,
     body: impl FnOnce(&mut dyn Slave) -> Outcome,
 ) -> fmi2Status {
@@ -105,15 +132,22 @@ pub unsafe fn guard(
             if kills {
                 slave.set_state(State::Error);
             }
-            slave
-                .logger()
-                .log(status, Category::for_status(status), &message);
+            slave.logger().log(
+                status,
+                Category::for_status(status),
+                &retitle(function, message),
+            );
             status
         }
         Err(payload) => {
             slave.set_state(State::Error);
+            let reset = if function.starts_with("fmi3") {
+                "fmi3Reset"
+            } else {
+                "fmi2Reset"
+            };
             slave.logger().error(&format!(
-                "{function}: internal error, the instance is unusable until fmi2Reset: {}",
+                "{function}: internal error, the instance is unusable until {reset}: {}",
                 panic_text(&*payload)
             ));
             fmi2Error
@@ -122,7 +156,7 @@ pub unsafe fn guard(
 }
 
 /// Slices from the importer's (pointer, length) pairs; `n == 0` needs no valid pointer.
-unsafe fn slice<'a, T>(p: *const T, n: usize) -> Outcome<&'a [T]> {
+pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Outcome<&'a [T]> {
     if n == 0 {
         Ok(&[])
     } else if p.is_null() {
@@ -132,7 +166,7 @@ unsafe fn slice<'a, T>(p: *const T, n: usize) -> Outcome<&'a [T]> {
     }
 }
 
-unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Outcome<&'a mut [T]> {
+pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Outcome<&'a mut [T]> {
     if n == 0 {
         Ok(&mut [])
     } else if p.is_null() {
@@ -142,7 +176,7 @@ unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Outcome<&'a mut [T]> {
     }
 }
 
-unsafe fn text<'a>(s: fmi2String) -> Option<&'a str> {
+pub unsafe fn text<'a>(s: *const std::ffi::c_char) -> Option<&'a str> {
     if s.is_null() {
         None
     } else {
@@ -150,98 +184,93 @@ unsafe fn text<'a>(s: fmi2String) -> Option<&'a str> {
     }
 }
 
-pub fn get_types_platform() -> fmi2String {
-    c"default".as_ptr()
-}
-
-pub fn get_version() -> fmi2String {
-    c"2.0".as_ptr()
-}
-
-/// # Safety
-/// Arguments as FMI 2.0 `fmi2Instantiate`.
-#[allow(clippy::too_many_arguments)] // mirrors the C signature
-pub unsafe fn instantiate(
-    models: &[Entry],
-    instance_name: fmi2String,
-    fmu_type: fmi2Type,
-    guid: fmi2String,
-    resource_location: fmi2String,
-    functions: *const fmi2CallbackFunctions,
-    _visible: fmi2Boolean,
-    logging_on: fmi2Boolean,
-) -> fmi2Component {
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        // Without a logger there is no one to tell why; refuse quietly (FMI 2.0 makes it
-        // mandatory).
-        if functions.is_null() {
-            return ptr::null_mut();
-        }
-        let functions = &*functions;
-        let Some(callback) = functions.logger else {
-            return ptr::null_mut();
-        };
-        let name = text(instance_name).unwrap_or("");
-        let logger = Logger::new(
-            Some(callback),
-            functions.componentEnvironment,
-            name,
-            logging_on != fmi2False,
+/// Strings from the importer's array, each checked to be non-NULL UTF-8.
+pub unsafe fn texts<'a>(
+    function: &str,
+    p: *const *const std::ffi::c_char,
+    n: usize,
+) -> Outcome<Vec<&'a str>> {
+    let raw = slice(p, n)?;
+    let mut out = Vec::with_capacity(n);
+    for (i, &s) in raw.iter().enumerate() {
+        out.push(
+            text(s)
+                .ok_or_else(|| rejected(format!("{function}: string {i} is NULL or not UTF-8")))?,
         );
-        let refuse = |why: String| {
-            logger.error(&format!("fmi2Instantiate: {why}"));
-            ptr::null_mut()
-        };
-        if name.is_empty() {
-            return refuse("instanceName must be a non-empty string".into());
-        }
-        if fmu_type != fmi2CoSimulation {
-            return refuse(format!(
-                "fmuType {fmu_type} requested: this FMU supports only Co-Simulation (fmi2CoSimulation = 1)"
-            ));
-        }
-        let Some(guid) = text(guid).filter(|g| !g.is_empty()) else {
-            return refuse("fmuGUID is NULL or empty".into());
-        };
-        let Some(entry) = models.iter().find(|e| (e.guid)() == guid) else {
-            let known: Vec<String> = models
-                .iter()
-                .map(|e| format!("{} {}", e.model_identifier, (e.guid)()))
-                .collect();
-            return refuse(format!(
-                "fmuGUID {guid} does not match this binary ({}): the modelDescription.xml \
+    }
+    Ok(out)
+}
+
+pub unsafe fn write<T>(p: *mut T, value: T) -> Outcome {
+    if p.is_null() {
+        return Err(rejected("output pointer is NULL"));
+    }
+    *p = value;
+    Ok(())
+}
+
+pub fn unsupported(function: &'static str, why: &str) -> Outcome {
+    Err(rejected(format!("{function}: not supported ({why})")))
+}
+
+/// The shared part of instantiation, once the ABI's own arguments are checked and a logger
+/// exists: find the model whose `token` (GUID or instantiation token) the importer names,
+/// create the instance and hand out its pointer; NULL (with a logged reason) otherwise.
+pub fn instantiate_entry(
+    models: &[Entry],
+    function: &str,
+    token_name: &str,
+    token_of: fn(&Entry) -> String,
+    token: Option<&str>,
+    logger: Logger,
+    resources: &str,
+) -> *mut c_void {
+    let refuse = |logger: &Logger, why: String| {
+        logger.error(&format!("{function}: {why}"));
+        ptr::null_mut()
+    };
+    if logger.instance_name().is_empty() {
+        return refuse(&logger, "instanceName must be a non-empty string".into());
+    }
+    let Some(token) = token.filter(|g| !g.is_empty()) else {
+        return refuse(&logger, format!("{token_name} is NULL or empty"));
+    };
+    let Some(entry) = models.iter().find(|e| token_of(e) == token) else {
+        let known: Vec<String> = models
+            .iter()
+            .map(|e| format!("{} {}", e.model_identifier, token_of(e)))
+            .collect();
+        return refuse(
+            &logger,
+            format!(
+                "{token_name} {token} does not match this binary ({}): the modelDescription.xml \
                  and the binary come from different builds",
                 known.join(", ")
-            ));
-        };
-        let resources = match resource::parse_location(text(resource_location)) {
-            Ok(path) => path,
-            Err(why) => {
-                logger.log(
-                    fmi2Warning,
-                    Category::StatusWarning,
-                    &format!("fmi2Instantiate: {why}; no resources are needed, continuing"),
-                );
-                None
-            }
-        };
-        logger.event(&format!(
-            "instantiated {} (GUID {guid}), resources at {:?}",
-            entry.model_identifier, resources
-        ));
-        let slave = (entry.create)(logger, guid.to_string());
-        Box::into_raw(Box::new(Component {
-            tag: COMPONENT_LIVE,
-            slave,
-        }))
-        .cast()
-    }));
-    result.unwrap_or(ptr::null_mut())
+            ),
+        );
+    };
+    logger.event(&format!(
+        "instantiated {} ({token_name} {token}), resources at {resources}",
+        entry.model_identifier
+    ));
+    // The core always keys FMU states by the FMI 2.0 GUID, so a state serialized through
+    // one ABI restores through the other.
+    let slave = (entry.create)(logger, (entry.guid)());
+    Box::into_raw(Box::new(Component {
+        tag: COMPONENT_LIVE,
+        slave,
+    }))
+    .cast()
+}
+
+/// Run an instantiation with panics caught (a panic gives NULL).
+pub fn catching(f: impl FnOnce() -> *mut c_void) -> *mut c_void {
+    catch_unwind(AssertUnwindSafe(f)).unwrap_or(ptr::null_mut())
 }
 
 /// # Safety
 /// `c` as for [`component`].
-pub unsafe fn free_instance(c: fmi2Component) {
+pub unsafe fn free_instance(c: *mut c_void) {
     let Some(comp) = component(c) else { return };
     let _ = catch_unwind(AssertUnwindSafe(|| {
         comp.tag = 0;
@@ -250,166 +279,33 @@ pub unsafe fn free_instance(c: fmi2Component) {
 }
 
 /// # Safety
-/// Arguments as FMI 2.0 `fmi2SetDebugLogging`.
+/// Arguments as `fmi2SetDebugLogging` / `fmi3SetDebugLogging`.
 pub unsafe fn set_debug_logging(
-    c: fmi2Component,
-    logging_on: fmi2Boolean,
+    c: *mut c_void,
+    function: &'static str,
+    logging_on: bool,
     n: usize,
-    categories: *const fmi2String,
+    categories: *const *const std::ffi::c_char,
 ) -> fmi2Status {
-    guard(c, "fmi2SetDebugLogging", |s| {
-        let raw = slice(categories, n)?;
-        let mut names = Vec::with_capacity(n);
-        for &p in raw {
-            names.push(
-                text(p).ok_or_else(|| {
-                    rejected("fmi2SetDebugLogging: a category is NULL or not UTF-8")
-                })?,
-            );
-        }
+    guard(c, function, |s| {
+        let names = texts(function, categories, n)?;
         s.logger_mut()
-            .set_debug_logging(logging_on != fmi2False, &names)
-            .map_err(|e| rejected(format!("fmi2SetDebugLogging: {e}")))
+            .set_debug_logging(logging_on, &names)
+            .map_err(|e| rejected(format!("{function}: {e}")))
     })
 }
 
 /// # Safety
-/// Arguments as FMI 2.0 `fmi2SetupExperiment`.
-pub unsafe fn setup_experiment(
-    c: fmi2Component,
-    _tolerance_defined: fmi2Boolean,
-    _tolerance: fmi2Real,
-    start_time: fmi2Real,
-    stop_time_defined: fmi2Boolean,
-    stop_time: fmi2Real,
-) -> fmi2Status {
-    guard(c, "fmi2SetupExperiment", |s| {
-        s.setup_experiment(
-            start_time,
-            (stop_time_defined != fmi2False).then_some(stop_time),
-        )
-    })
-}
-
-macro_rules! simple_call {
-    ($(#[$doc:meta])* $name:ident, $fmi:literal, $method:ident) => {
-        $(#[$doc])*
-        /// # Safety
-        /// `c` as for FMI 2.0.
-        pub unsafe fn $name(c: fmi2Component) -> fmi2Status {
-            guard(c, $fmi, |s| s.$method())
-        }
-    };
-}
-
-simple_call!(
-    enter_initialization_mode,
-    "fmi2EnterInitializationMode",
-    enter_initialization_mode
-);
-simple_call!(
-    exit_initialization_mode,
-    "fmi2ExitInitializationMode",
-    exit_initialization_mode
-);
-simple_call!(terminate, "fmi2Terminate", terminate);
-simple_call!(reset, "fmi2Reset", reset);
-
-macro_rules! get_call {
-    ($name:ident, $fmi:literal, $method:ident, $t:ty) => {
-        /// # Safety
-        /// Arguments as FMI 2.0.
-        pub unsafe fn $name(
-            c: fmi2Component,
-            vr: *const fmi2ValueReference,
-            nvr: usize,
-            value: *mut $t,
-        ) -> fmi2Status {
-            guard(c, $fmi, |s| {
-                let vr = slice(vr, nvr)?;
-                let out = slice_mut(value, nvr)?;
-                s.$method(vr, out)
-            })
-        }
-    };
-}
-
-macro_rules! set_call {
-    ($name:ident, $fmi:literal, $method:ident, $t:ty) => {
-        /// # Safety
-        /// Arguments as FMI 2.0.
-        pub unsafe fn $name(
-            c: fmi2Component,
-            vr: *const fmi2ValueReference,
-            nvr: usize,
-            value: *const $t,
-        ) -> fmi2Status {
-            guard(c, $fmi, |s| {
-                let vr = slice(vr, nvr)?;
-                let values = slice(value, nvr)?;
-                s.$method(vr, values)
-            })
-        }
-    };
-}
-
-get_call!(get_real, "fmi2GetReal", get_real, fmi2Real);
-get_call!(get_integer, "fmi2GetInteger", get_integer, fmi2Integer);
-get_call!(get_boolean, "fmi2GetBoolean", get_boolean, fmi2Boolean);
-get_call!(get_string, "fmi2GetString", get_string, fmi2String);
-set_call!(set_real, "fmi2SetReal", set_real, fmi2Real);
-set_call!(set_integer, "fmi2SetInteger", set_integer, fmi2Integer);
-set_call!(set_boolean, "fmi2SetBoolean", set_boolean, fmi2Boolean);
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn set_string(
-    c: fmi2Component,
-    vr: *const fmi2ValueReference,
-    nvr: usize,
-    value: *const fmi2String,
-) -> fmi2Status {
-    guard(c, "fmi2SetString", |s| {
-        let vr = slice(vr, nvr)?;
-        let raw = slice(value, nvr)?;
-        let mut values = Vec::with_capacity(nvr);
-        for &p in raw {
-            values.push(
-                text(p).ok_or_else(|| rejected("fmi2SetString: value is NULL or not UTF-8"))?,
-            );
-        }
-        s.set_string(vr, &values)
-    })
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn get_fmu_state(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    guard(c, "fmi2GetFMUstate", |s| s.get_fmu_state(state))
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn set_fmu_state(c: fmi2Component, state: fmi2FMUstate) -> fmi2Status {
-    guard(c, "fmi2SetFMUstate", |s| s.set_fmu_state(state))
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn free_fmu_state(c: fmi2Component, state: *mut fmi2FMUstate) -> fmi2Status {
-    guard(c, "fmi2FreeFMUstate", |s| s.free_fmu_state(state))
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
+/// Arguments as `fmi2SerializedFMUstateSize` / `fmi3SerializedFMUStateSize`.
 pub unsafe fn serialized_fmu_state_size(
-    c: fmi2Component,
-    state: fmi2FMUstate,
+    c: *mut c_void,
+    function: &'static str,
+    state: *mut c_void,
     size: *mut usize,
 ) -> fmi2Status {
-    guard(c, "fmi2SerializedFMUstateSize", |s| {
+    guard(c, function, |s| {
         if size.is_null() {
-            return Err(rejected("fmi2SerializedFMUstateSize: size pointer is NULL"));
+            return Err(rejected(format!("{function}: size pointer is NULL")));
         }
         *size = s.serialize_fmu_state(state)?.len();
         Ok(())
@@ -417,188 +313,49 @@ pub unsafe fn serialized_fmu_state_size(
 }
 
 /// # Safety
-/// Arguments as FMI 2.0.
+/// Arguments as `fmi2SerializeFMUstate` / `fmi3SerializeFMUState`.
 pub unsafe fn serialize_fmu_state(
-    c: fmi2Component,
-    state: fmi2FMUstate,
-    buffer: *mut fmi2Byte,
+    c: *mut c_void,
+    function: &'static str,
+    size_function: &'static str,
+    state: *mut c_void,
+    buffer: *mut u8,
     size: usize,
 ) -> fmi2Status {
-    guard(c, "fmi2SerializeFMUstate", |s| {
+    guard(c, function, |s| {
         let bytes = s.serialize_fmu_state(state)?;
         if size < bytes.len() {
             return Err(rejected(format!(
-                "fmi2SerializeFMUstate: buffer of {size} bytes is too small, {} needed \
-                 (ask fmi2SerializedFMUstateSize)",
+                "{function}: buffer of {size} bytes is too small, {} needed \
+                 (ask {size_function})",
                 bytes.len()
             )));
         }
-        let out = slice_mut(buffer.cast::<u8>(), bytes.len())?;
+        let out = slice_mut(buffer, bytes.len())?;
         out.copy_from_slice(&bytes);
         Ok(())
     })
 }
 
 /// # Safety
-/// Arguments as FMI 2.0.
+/// Arguments as `fmi2DeSerializeFMUstate` / `fmi3DeserializeFMUState`.
 pub unsafe fn deserialize_fmu_state(
-    c: fmi2Component,
-    buffer: *const fmi2Byte,
+    c: *mut c_void,
+    function: &'static str,
+    buffer: *const u8,
     size: usize,
-    state: *mut fmi2FMUstate,
+    state: *mut *mut c_void,
 ) -> fmi2Status {
-    guard(c, "fmi2DeSerializeFMUstate", |s| {
-        let bytes = slice(buffer.cast::<u8>(), size)?;
+    guard(c, function, |s| {
+        let bytes = slice(buffer, size)?;
         s.deserialize_fmu_state(bytes, state)
     })
 }
 
-fn unsupported(function: &'static str, why: &str) -> Outcome {
-    Err(rejected(format!("{function}: not supported ({why})")))
-}
-
-/// # Safety
-/// `c` as for FMI 2.0.
-pub unsafe fn get_directional_derivative(c: fmi2Component) -> fmi2Status {
-    guard(c, "fmi2GetDirectionalDerivative", |_| {
-        unsupported(
-            "fmi2GetDirectionalDerivative",
-            "providesDirectionalDerivative=\"false\"",
-        )
-    })
-}
-
-/// # Safety
-/// `c` as for FMI 2.0.
-pub unsafe fn set_real_input_derivatives(c: fmi2Component) -> fmi2Status {
-    guard(c, "fmi2SetRealInputDerivatives", |_| {
-        unsupported(
-            "fmi2SetRealInputDerivatives",
-            "canInterpolateInputs=\"false\"",
-        )
-    })
-}
-
-/// # Safety
-/// `c` as for FMI 2.0.
-pub unsafe fn get_real_output_derivatives(c: fmi2Component) -> fmi2Status {
-    guard(c, "fmi2GetRealOutputDerivatives", |_| {
-        unsupported(
-            "fmi2GetRealOutputDerivatives",
-            "maxOutputDerivativeOrder=\"0\"",
-        )
-    })
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn do_step(
-    c: fmi2Component,
-    t: fmi2Real,
-    h: fmi2Real,
-    _no_set_fmu_state_prior: fmi2Boolean,
-) -> fmi2Status {
-    guard(c, "fmi2DoStep", |s| s.do_step(t, h))
-}
-
-/// # Safety
-/// `c` as for FMI 2.0.
-pub unsafe fn cancel_step(c: fmi2Component) -> fmi2Status {
-    // No state allows it: there is never an asynchronous step to cancel.
-    guard(c, "fmi2CancelStep", |_| Ok(()))
-}
-
-fn status_kind_name(kind: fmi2StatusKind) -> String {
-    match kind {
-        fmi2DoStepStatus => "fmi2DoStepStatus".into(),
-        fmi2PendingStatus => "fmi2PendingStatus".into(),
-        fmi2LastSuccessfulTime => "fmi2LastSuccessfulTime".into(),
-        fmi2Terminated => "fmi2Terminated".into(),
-        other => format!("status kind {other}"),
-    }
-}
-
-fn not_applicable(function: &'static str, kind: fmi2StatusKind) -> Outcome {
-    Err(crate::instance::discard(format!(
-        "{function}: {} does not apply (steps run synchronously)",
-        status_kind_name(kind)
-    )))
-}
-
-unsafe fn write<T>(p: *mut T, value: T) -> Outcome {
-    if p.is_null() {
-        return Err(rejected("output pointer is NULL"));
-    }
-    *p = value;
-    Ok(())
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn get_status(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    _value: *mut fmi2Status,
-) -> fmi2Status {
-    guard(c, "fmi2GetStatus", |_| {
-        not_applicable("fmi2GetStatus", kind)
-    })
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn get_real_status(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Real,
-) -> fmi2Status {
-    guard(c, "fmi2GetRealStatus", |s| match kind {
-        fmi2LastSuccessfulTime => write(value, s.time()),
-        _ => not_applicable("fmi2GetRealStatus", kind),
-    })
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn get_integer_status(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    _value: *mut fmi2Integer,
-) -> fmi2Status {
-    guard(c, "fmi2GetIntegerStatus", |_| {
-        not_applicable("fmi2GetIntegerStatus", kind)
-    })
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn get_boolean_status(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    value: *mut fmi2Boolean,
-) -> fmi2Status {
-    guard(c, "fmi2GetBooleanStatus", |_| match kind {
-        // Our slaves never ask the master to end the simulation.
-        fmi2Terminated => write(value, fmi2False),
-        _ => not_applicable("fmi2GetBooleanStatus", kind),
-    })
-}
-
-/// # Safety
-/// Arguments as FMI 2.0.
-pub unsafe fn get_string_status(
-    c: fmi2Component,
-    kind: fmi2StatusKind,
-    _value: *mut fmi2String,
-) -> fmi2Status {
-    guard(c, "fmi2GetStringStatus", |_| {
-        not_applicable("fmi2GetStringStatus", kind)
-    })
-}
-
 /// Packaging's window into a `describe` build: what the library would write as
-/// `modelDescription.xml` and documentation. Returns the full length of the answer (copying
-/// at most `capacity` bytes into `buffer`), or -1 for an unknown index or item.
+/// `modelDescription.xml` (both standards) and documentation. Returns the full length of
+/// the answer (copying at most `capacity` bytes into `buffer`), or -1 for an unknown index
+/// or item.
 ///
 /// # Safety
 /// `buffer` must be NULL or point to `capacity` writable bytes.
@@ -618,6 +375,8 @@ pub unsafe fn describe(
         2 => (entry.documentation)(),
         3 => (entry.variables_markdown)(),
         4 => (entry.guid)(),
+        5 => (entry.model_description3)(),
+        6 => (entry.instantiation_token)(),
         _ => return -1,
     };
     if !buffer.is_null() {

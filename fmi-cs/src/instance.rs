@@ -113,6 +113,33 @@ pub fn allowed_states(function: &str) -> &'static [State] {
         | "fmi2GetIntegerStatus"
         | "fmi2GetBooleanStatus"
         | "fmi2GetStringStatus" => &[StepComplete, StepFailed, Terminated],
+        _ => fmi3_allowed_states(function),
+    }
+}
+
+/// The same for FMI 3.0 Co-Simulation without Event Mode: Step Mode is `StepComplete`
+/// (FMI 3.0 section 4.2, `eventModeUsed = false`); the calls FMI 3.0 renamed map to the
+/// states of their FMI 2.0 twins. Calls of interfaces we do not offer (Model Exchange,
+/// Scheduled Execution, clocks, event mode, derivatives) are let through in every live
+/// state so that their body can say they are not supported.
+fn fmi3_allowed_states(function: &str) -> &'static [State] {
+    match function {
+        "fmi3FreeInstance" | "fmi3Reset" | "fmi3SetFMUState" => allowed_states("fmi2SetFMUstate"),
+        "fmi3SetDebugLogging"
+        | "fmi3GetFMUState"
+        | "fmi3FreeFMUState"
+        | "fmi3SerializedFMUStateSize"
+        | "fmi3SerializeFMUState"
+        | "fmi3DeserializeFMUState"
+        | "fmi3GetNumberOfVariableDependencies"
+        | "fmi3GetVariableDependencies" => allowed_states("fmi2GetFMUstate"),
+        "fmi3EnterInitializationMode" => &[Instantiated],
+        "fmi3ExitInitializationMode" => &[InitializationMode],
+        "fmi3Terminate" => allowed_states("fmi2Terminate"),
+        "fmi3DoStep" => &[StepComplete],
+        f if f.starts_with("fmi3Get") => allowed_states("fmi2GetReal"),
+        f if f.starts_with("fmi3Set") => allowed_states("fmi2SetReal"),
+        f if f.starts_with("fmi3") => allowed_states("fmi2GetFMUstate"),
         _ => &[],
     }
 }
@@ -124,6 +151,12 @@ pub trait Slave {
     fn state(&self) -> State;
     fn set_state(&mut self, state: State);
     fn model_identifier(&self) -> &'static str;
+    /// What the table says about a value reference (None if it names no row), so that an
+    /// ABI can check types in its own terms before calling into the core.
+    fn variable_info(&self, vr: fmi2ValueReference) -> Option<VariableInfo>;
+    fn variable_count(&self) -> usize;
+    /// The FMI 3.0 type of a row, without allocating (checked on every fmi3 get/set).
+    fn fmi3_type(&self, vr: fmi2ValueReference) -> Option<model_description::Fmi3Type>;
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome;
     fn enter_initialization_mode(&mut self) -> Outcome;
@@ -150,6 +183,16 @@ pub trait Slave {
     fn free_fmu_state(&mut self, target: *mut fmi2FMUstate) -> Outcome;
     fn serialize_fmu_state(&mut self, source: fmi2FMUstate) -> Outcome<Vec<u8>>;
     fn deserialize_fmu_state(&mut self, bytes: &[u8], target: *mut fmi2FMUstate) -> Outcome;
+}
+
+/// One row of the table, seen without the model type.
+pub struct VariableInfo {
+    pub name: &'static str,
+    pub var_type: model_description::VarType,
+    pub fmi3_type: model_description::Fmi3Type,
+    pub causality: Causality,
+    /// Value references of the inputs this variable depends on directly (outputs only).
+    pub depends_on: Vec<fmi2ValueReference>,
 }
 
 pub struct Instance<M: Model> {
@@ -371,6 +414,29 @@ impl<M: Model> Slave for Instance<M> {
 
     fn model_identifier(&self) -> &'static str {
         M::MODEL_IDENTIFIER
+    }
+
+    fn variable_info(&self, vr: fmi2ValueReference) -> Option<VariableInfo> {
+        let v = M::VARIABLES.get(vr as usize)?;
+        Some(VariableInfo {
+            name: v.name,
+            var_type: v.var_type(),
+            fmi3_type: v.fmi3_type(),
+            causality: v.causality,
+            depends_on: v
+                .depends_on
+                .iter()
+                .filter_map(|name| model_description::value_reference::<M>(name))
+                .collect(),
+        })
+    }
+
+    fn variable_count(&self) -> usize {
+        M::VARIABLES.len()
+    }
+
+    fn fmi3_type(&self, vr: fmi2ValueReference) -> Option<model_description::Fmi3Type> {
+        M::VARIABLES.get(vr as usize).map(|v| v.fmi3_type())
     }
 
     fn setup_experiment(&mut self, start: f64, stop: Option<f64>) -> Outcome {

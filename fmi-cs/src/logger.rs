@@ -36,8 +36,15 @@ const ALL: u32 = 0b111;
 const WHEN_LOGGING_OFF: u32 =
     (1 << Category::StatusWarning as u32) | (1 << Category::StatusError as u32);
 
+/// The importer's callback, as each standard declares it.
+#[derive(Clone, Copy)]
+enum Sink {
+    Fmi2(fmi2CallbackLogger),
+    Fmi3(fmi3LogMessageCallback),
+}
+
 pub struct Logger {
-    callback: Option<fmi2CallbackLogger>,
+    callback: Option<Sink>,
     environment: fmi2ComponentEnvironment,
     instance_name: CString,
     enabled: u32,
@@ -51,11 +58,31 @@ impl Logger {
         logging_on: bool,
     ) -> Self {
         Logger {
-            callback,
+            callback: callback.map(Sink::Fmi2),
             environment,
             instance_name: to_c_string(instance_name),
             enabled: if logging_on { ALL } else { WHEN_LOGGING_OFF },
         }
+    }
+
+    /// A logger for an instance created through `fmi3InstantiateCoSimulation`.
+    pub fn fmi3(
+        callback: Option<fmi3LogMessageCallback>,
+        environment: fmi3InstanceEnvironment,
+        instance_name: &str,
+        logging_on: bool,
+    ) -> Self {
+        Logger {
+            callback: callback.map(Sink::Fmi3),
+            environment,
+            instance_name: to_c_string(instance_name),
+            enabled: if logging_on { ALL } else { WHEN_LOGGING_OFF },
+        }
+    }
+
+    /// Whether the instance was created through the FMI 3.0 ABI.
+    pub fn is_fmi3(&self) -> bool {
+        matches!(self.callback, Some(Sink::Fmi3(_)))
     }
 
     pub fn instance_name(&self) -> &str {
@@ -102,20 +129,39 @@ impl Logger {
         let Some(callback) = self.callback else {
             return;
         };
-        // Importers hand the message to printf-style formatting (and FMPy's ctypes logger
-        // cannot expand varargs), so a literal '%' must arrive as "%%".
-        let message = to_c_string(&message.replace('%', "%%"));
         let category = to_c_string(category.name());
-        // SAFETY: the importer gave us this callback for the lifetime of the instance; all
-        // pointers are valid NUL-terminated strings for the duration of the call.
-        unsafe {
-            callback(
-                self.environment,
-                self.instance_name.as_ptr(),
-                status,
-                category.as_ptr(),
-                message.as_ptr(),
-            );
+        match callback {
+            Sink::Fmi2(callback) => {
+                // Importers hand the message to printf-style formatting (and FMPy's ctypes
+                // logger cannot expand varargs), so a literal '%' must arrive as "%%".
+                let message = to_c_string(&message.replace('%', "%%"));
+                // SAFETY: the importer gave us this callback for the lifetime of the
+                // instance; all pointers are valid NUL-terminated strings during the call.
+                unsafe {
+                    callback(
+                        self.environment,
+                        self.instance_name.as_ptr(),
+                        status,
+                        category.as_ptr(),
+                        message.as_ptr(),
+                    );
+                }
+            }
+            Sink::Fmi3(callback) => {
+                // FMI 3.0's callback takes the finished text (no format string, so no '%'
+                // escaping) and no instance name: it is prefixed so that a master logging
+                // several instances can tell them apart.
+                let message = to_c_string(&format!("[{}] {message}", self.instance_name()));
+                // SAFETY: as above.
+                unsafe {
+                    callback(
+                        self.environment,
+                        status,
+                        category.as_ptr(),
+                        message.as_ptr(),
+                    )
+                }
+            }
         }
     }
 

@@ -74,3 +74,73 @@ pub fn status_name(status: fmi2Status) -> &'static str {
         _ => "unknown status",
     }
 }
+
+// ---- FMI 3.0 (fmi3PlatformTypes.h, fmi3FunctionTypes.h) ----
+//
+// The status codes of both standards have the same values, so the shared core's statuses
+// (`fmi2OK` .. `fmi2Fatal`) are returned unchanged through either ABI.
+
+pub type fmi3Instance = *mut c_void;
+pub type fmi3InstanceEnvironment = *mut c_void;
+pub type fmi3FMUState = *mut c_void;
+pub type fmi3ValueReference = u32;
+pub type fmi3Float32 = f32;
+pub type fmi3Float64 = f64;
+pub type fmi3Int8 = i8;
+pub type fmi3UInt8 = u8;
+pub type fmi3Int16 = i16;
+pub type fmi3UInt16 = u16;
+pub type fmi3Int32 = i32;
+pub type fmi3UInt32 = u32;
+pub type fmi3Int64 = i64;
+pub type fmi3UInt64 = u64;
+/// C99 `bool`: one byte. Read it as a byte, never as a Rust `bool`: an importer may pass
+/// any non-zero value for true.
+pub type fmi3Boolean = u8;
+pub type fmi3Char = c_char;
+pub type fmi3String = *const fmi3Char;
+pub type fmi3Byte = u8;
+pub type fmi3Binary = *const fmi3Byte;
+pub type fmi3Clock = u8;
+
+pub const fmi3True: fmi3Boolean = 1;
+pub const fmi3False: fmi3Boolean = 0;
+
+pub type fmi3Status = c_int;
+pub const fmi3OK: fmi3Status = 0;
+pub const fmi3Warning: fmi3Status = 1;
+pub const fmi3Discard: fmi3Status = 2;
+pub const fmi3Error: fmi3Status = 3;
+pub const fmi3Fatal: fmi3Status = 4;
+
+pub type fmi3DependencyKind = c_int;
+pub const fmi3Independent: fmi3DependencyKind = 0;
+pub const fmi3Constant: fmi3DependencyKind = 1;
+pub const fmi3Fixed: fmi3DependencyKind = 2;
+pub const fmi3Tunable: fmi3DependencyKind = 3;
+pub const fmi3Discrete: fmi3DependencyKind = 4;
+pub const fmi3Dependent: fmi3DependencyKind = 5;
+
+pub type fmi3IntervalQualifier = c_int;
+
+/// Unlike FMI 2.0's logger this one is not variadic and carries no instance name.
+pub type fmi3LogMessageCallback = unsafe extern "C" fn(
+    instanceEnvironment: fmi3InstanceEnvironment,
+    status: fmi3Status,
+    category: fmi3String,
+    message: fmi3String,
+);
+pub type fmi3IntermediateUpdateCallback = unsafe extern "C" fn(
+    instanceEnvironment: fmi3InstanceEnvironment,
+    intermediateUpdateTime: fmi3Float64,
+    intermediateVariableSetRequested: fmi3Boolean,
+    intermediateVariableGetAllowed: fmi3Boolean,
+    intermediateStepFinished: fmi3Boolean,
+    canReturnEarly: fmi3Boolean,
+    earlyReturnRequested: *mut fmi3Boolean,
+    earlyReturnTime: *mut fmi3Float64,
+);
+pub type fmi3ClockUpdateCallback =
+    unsafe extern "C" fn(instanceEnvironment: fmi3InstanceEnvironment);
+pub type fmi3LockPreemptionCallback = unsafe extern "C" fn();
+pub type fmi3UnlockPreemptionCallback = unsafe extern "C" fn();

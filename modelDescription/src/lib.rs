@@ -8,10 +8,14 @@ mod html;
 pub mod units;
 mod var;
 mod xml;
+mod xml3;
 
 pub use html::{documentation_html, variables_markdown};
-pub use var::{is_legal_combination, Access, Causality, Initial, Var, VarType, Variability};
+pub use var::{
+    is_legal_combination, Access, Causality, Fmi3Type, Initial, Var, VarType, Variability,
+};
 pub use xml::model_description_xml;
+pub use xml3::{model_description3_xml, time_value_reference};
 
 /// The experiment an importer gets by default (FMI `DefaultExperiment`).
 #[derive(Debug, Clone, Copy)]
@@ -58,8 +62,18 @@ pub const LOG_CATEGORIES: &[(&str, &str)] = &[
 /// formatted as a UUID. Any change of a name, unit, start value, range or description gives
 /// a new GUID, and the same source always gives the same one.
 pub fn guid<M: Describe>() -> String {
+    uuid_of(&xml::render::<M>(""))
+}
+
+/// The FMI 3.0 `instantiationToken`, made the same way from the FMI 3.0 description.
+pub fn instantiation_token<M: Describe>() -> String {
+    uuid_of(&xml3::render::<M>(""))
+}
+
+/// The first 128 bits of SHA-256 of `text`, formatted as a UUID in braces.
+fn uuid_of(text: &str) -> String {
     use sha2::{Digest, Sha256};
-    let digest = Sha256::digest(xml::render::<M>("").as_bytes());
+    let digest = Sha256::digest(text.as_bytes());
     let h: String = digest.iter().take(16).map(|b| format!("{b:02x}")).collect();
     format!(
         "{{{}-{}-{}-{}-{}}}",

@@ -166,3 +166,32 @@ fn documentation_lists_every_variable() {
     }
     assert!(variables_markdown::<Toy>().lines().count() == 2 + Toy::VARIABLES.len());
 }
+
+#[test]
+fn fmi3_description_comes_from_the_same_table() {
+    let xml = model_description3_xml::<Toy>();
+    println!("{xml}");
+    assert!(xml.contains("fmiVersion=\"3.0\""));
+    assert!(xml.contains(&format!(
+        "instantiationToken=\"{}\"",
+        instantiation_token::<Toy>()
+    )));
+    assert_ne!(instantiation_token::<Toy>(), guid::<Toy>());
+    // Same value references as FMI 2.0; `time` after the table's rows.
+    assert!(xml.contains(
+        "<Float64 name=\"time\" valueReference=\"4\" description=\"Simulation time\" \
+         causality=\"independent\" variability=\"continuous\" unit=\"s\"/>"
+    ));
+    assert!(xml.contains("<Float64 name=\"force\" valueReference=\"2\""));
+    assert!(xml.contains("<Int32 name=\"count\" valueReference=\"3\""));
+    // Dependencies by value reference: force (2) on v_rel (1).
+    assert!(xml.contains("<Output valueReference=\"2\" dependencies=\"1\"/>"));
+    assert!(xml.contains("<Output valueReference=\"3\" dependencies=\"\"/>"));
+    assert!(xml.contains("<InitialUnknown valueReference=\"2\"/>"));
+    assert!(xml.contains("<DisplayUnit name=\"kN.s/m\" factor=\"0.001\"/>"));
+    assert!(xml.contains("hasEventMode=\"false\""));
+    assert!(xml.contains("canSerializeFMUState=\"true\""));
+    assert!(!xml.contains("ModelExchange") && !xml.contains("ScheduledExecution"));
+    // The token changes with the interface, as the GUID does.
+    assert_ne!(instantiation_token::<Toy>(), instantiation_token::<Toy2>());
+}

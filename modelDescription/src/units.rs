@@ -58,3 +58,22 @@ pub const KNOWN_UNITS: &[UnitDef] = &[
 pub fn lookup(name: &str) -> Option<&'static UnitDef> {
     KNOWN_UNITS.iter().find(|u| u.name == name)
 }
+
+/// Display units offered beside a unit in FMI 3.0 `UnitDefinitions`, as
+/// (unit, display unit, factor): value in display unit = factor * value in unit. The ones a
+/// vehicle-dynamics engineer reads: degrees, millimetres, km/h, kN, milliseconds.
+pub const DISPLAY_UNITS: &[(&str, &str, f64)] = &[
+    ("m", "mm", 1e3),
+    ("m/s", "km/h", 3.6),
+    ("m/s", "mm/s", 1e3),
+    ("s", "ms", 1e3),
+    ("N", "kN", 1e-3),
+    ("N/m", "kN/m", 1e-3),
+    ("N.s/m", "kN.s/m", 1e-3),
+    ("N.m", "kN.m", 1e-3),
+    ("rad", "deg", 180.0 / std::f64::consts::PI),
+    ("rad/s", "deg/s", 180.0 / std::f64::consts::PI),
+    ("rad/s2", "deg/s2", 180.0 / std::f64::consts::PI),
+    ("W", "kW", 1e-3),
+    ("J", "kJ", 1e-3),
+];

@@ -46,6 +46,29 @@ pub enum VarType {
     String,
 }
 
+/// The FMI 3.0 type element of a variable, and so which `fmi3Get*/fmi3Set*` reach it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Fmi3Type {
+    Float64,
+    Int32,
+    Boolean,
+    String,
+    /// Read and written with `fmi3GetInt64` / `fmi3SetInt64` (FMI 3.0 section 2.4.7.6).
+    Enumeration,
+}
+
+impl Fmi3Type {
+    pub const fn name(self) -> &'static str {
+        match self {
+            Fmi3Type::Float64 => "Float64",
+            Fmi3Type::Int32 => "Int32",
+            Fmi3Type::Boolean => "Boolean",
+            Fmi3Type::String => "String",
+            Fmi3Type::Enumeration => "Enumeration",
+        }
+    }
+}
+
 /// How a variable is read from and written to the model struct.
 ///
 /// Plain `fn` pointers (not closures) so that a table can be a `const` and cost nothing at
@@ -302,6 +325,16 @@ impl<M> Var<M> {
 
     pub const fn var_type(&self) -> VarType {
         self.access.var_type()
+    }
+
+    /// The FMI 3.0 type of the same row: one table, two standards.
+    pub const fn fmi3_type(&self) -> Fmi3Type {
+        match self.var_type() {
+            VarType::Real => Fmi3Type::Float64,
+            VarType::Integer => Fmi3Type::Int32,
+            VarType::Boolean => Fmi3Type::Boolean,
+            VarType::String => Fmi3Type::String,
+        }
     }
 
     /// The `initial` attribute that FMI 2.0 implies for this causality and variability.
