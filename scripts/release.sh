@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Release artifacts: dist/ with every FMU and SSP, VERSION, VARIABLES.md and SHA256SUMS.
+# Release artifacts: dist/ with every FMU (FMI 2.0 in dist/, FMI 3.0 in dist/3.0/) and SSP,
+# VERSION, VARIABLES.md and SHA256SUMS.
 # Rebuilding from the same source gives byte-identical files.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -9,5 +10,6 @@ rm -rf dist
 cargo run --release -p packaging
 (cd tests && "$PYTHON" -m cosim --dist ../dist ssp >/dev/null)
 sed -n 's/^version = "\(.*\)"/\1/p' Cargo.toml | head -1 > dist/VERSION
-(cd dist && sha256sum -- *.fmu *.ssp VERSION VARIABLES.md > SHA256SUMS)
-echo "dist/: $(ls dist/*.fmu | wc -l) FMUs, $(ls dist/*.ssp | wc -l) SSPs, version $(cat dist/VERSION)"
+(cd dist && sha256sum -- *.fmu 3.0/*.fmu *.ssp VERSION VARIABLES.md > SHA256SUMS)
+echo "dist/: $(ls dist/*.fmu | wc -l) FMI 2.0 FMUs, $(ls dist/3.0/*.fmu | wc -l) FMI 3.0 FMUs (dist/3.0/)," \
+    "$(ls dist/*.ssp | wc -l) SSPs, version $(cat dist/VERSION)"

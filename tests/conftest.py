@@ -12,6 +12,11 @@ def all_fmus():
     return sorted(DIST.glob("*.fmu"))
 
 
+def all_fmus3():
+    """The FMI 3.0 archives (dist/3.0/, one folder per standard)."""
+    return sorted((DIST / "3.0").glob("*.fmu"))
+
+
 @pytest.fixture(scope="session")
 def dist():
     if not all_fmus():

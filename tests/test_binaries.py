@@ -1,4 +1,5 @@
-"""The shipped binaries as a loader sees them: only the FMI 2.0 functions are exported, and
+"""The shipped binaries as a loader sees them: exactly the FMI 2.0 Co-Simulation functions
+and the FMI 3.0 functions (one binary serves both standards, as the Reference FMUs do), and
 nothing beyond the C runtime is needed (readelf from binutils, which comes with gcc)."""
 
 import re
@@ -7,7 +8,7 @@ import zipfile
 
 import pytest
 
-from conftest import all_fmus
+from conftest import all_fmus, all_fmus3
 
 FMI2_CS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
@@ -20,25 +21,60 @@ FMI2_CS = {
     "fmi2DoStep", "fmi2CancelStep", "fmi2GetStatus", "fmi2GetRealStatus", "fmi2GetIntegerStatus",
     "fmi2GetBooleanStatus", "fmi2GetStringStatus",
 }
+# fmi3Functions.h of the FMI 3.0 standard: every function an FMU exports, whichever
+# interfaces it offers.
+FMI3 = {
+    "fmi3" + name for name in """
+    GetVersion SetDebugLogging InstantiateModelExchange InstantiateCoSimulation
+    InstantiateScheduledExecution FreeInstance EnterInitializationMode ExitInitializationMode
+    EnterEventMode Terminate Reset
+    GetFloat32 GetFloat64 GetInt8 GetUInt8 GetInt16 GetUInt16 GetInt32 GetUInt32 GetInt64
+    GetUInt64 GetBoolean GetString GetBinary GetClock
+    SetFloat32 SetFloat64 SetInt8 SetUInt8 SetInt16 SetUInt16 SetInt32 SetUInt32 SetInt64
+    SetUInt64 SetBoolean SetString SetBinary SetClock
+    GetNumberOfVariableDependencies GetVariableDependencies
+    GetFMUState SetFMUState FreeFMUState SerializedFMUStateSize SerializeFMUState
+    DeserializeFMUState GetDirectionalDerivative GetAdjointDerivative
+    EnterConfigurationMode ExitConfigurationMode
+    GetIntervalDecimal GetIntervalFraction GetShiftDecimal GetShiftFraction
+    SetIntervalDecimal SetIntervalFraction SetShiftDecimal SetShiftFraction
+    EvaluateDiscreteStates UpdateDiscreteStates
+    EnterContinuousTimeMode CompletedIntegratorStep SetTime SetContinuousStates
+    GetContinuousStateDerivatives GetEventIndicators GetContinuousStates
+    GetNominalsOfContinuousStates GetNumberOfEventIndicators GetNumberOfContinuousStates
+    EnterStepMode GetOutputDerivatives DoStep ActivateModelPartition
+    """.split()
+}
+EXPORTS = FMI2_CS | FMI3
 C_RUNTIME = {"libc.so.6", "libm.so.6", "libgcc_s.so.1", "ld-linux-x86-64.so.2"}
 
 FMUS = all_fmus()
+FMUS3 = all_fmus3()
+PLATFORM = {2: "linux64", 3: "x86_64-linux"}
 
 
 @pytest.fixture(scope="module")
 def binaries(tmp_path_factory):
     out = {}
     directory = tmp_path_factory.mktemp("binaries")
-    for fmu in FMUS:
-        with zipfile.ZipFile(fmu) as z:
-            path = directory / f"{fmu.stem}.so"
-            path.write_bytes(z.read(f"binaries/linux64/{fmu.stem}.so"))
-            out[fmu.stem] = path
+    for version, fmus in ((2, FMUS), (3, FMUS3)):
+        for fmu in fmus:
+            with zipfile.ZipFile(fmu) as z:
+                path = directory / f"{fmu.stem}.{version}.so"
+                path.write_bytes(z.read(f"binaries/{PLATFORM[version]}/{fmu.stem}.so"))
+                out[(version, fmu.stem)] = path
     return out
 
 
-@pytest.mark.parametrize("name", [f.stem for f in FMUS])
-def test_exports_exactly_the_fmi2_cs_functions(binaries, name):
+NAMES = [(2, f.stem) for f in FMUS] + [(3, f.stem) for f in FMUS3]
+
+
+def test_fmi3_function_list_is_complete():
+    assert len(FMI3) == 75
+
+
+@pytest.mark.parametrize("name", NAMES, ids=[f"fmi{v}-{n}" for v, n in NAMES])
+def test_exports_exactly_the_fmi2_cs_and_fmi3_functions(binaries, name):
     table = subprocess.run(["readelf", "--wide", "--dyn-syms", str(binaries[name])],
                            capture_output=True, text=True, check=True).stdout
     defined = set()
@@ -47,10 +83,10 @@ def test_exports_exactly_the_fmi2_cs_functions(binaries, name):
         # Num: Value Size Type Bind Vis Ndx Name; defined global symbols have a section index.
         if len(fields) >= 8 and fields[4] in ("GLOBAL", "WEAK") and fields[6] != "UND":
             defined.add(fields[7].split("@")[0])
-    assert defined == FMI2_CS, f"extra {sorted(defined - FMI2_CS)}, missing {sorted(FMI2_CS - defined)}"
+    assert defined == EXPORTS, f"extra {sorted(defined - EXPORTS)}, missing {sorted(EXPORTS - defined)}"
 
 
-@pytest.mark.parametrize("name", [f.stem for f in FMUS])
+@pytest.mark.parametrize("name", NAMES, ids=[f"fmi{v}-{n}" for v, n in NAMES])
 def test_needs_nothing_beyond_the_c_runtime(binaries, name):
     dynamic = subprocess.run(["readelf", "--dynamic", str(binaries[name])],
                              capture_output=True, text=True, check=True).stdout

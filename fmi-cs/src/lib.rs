@@ -28,6 +28,8 @@ pub mod resource;
 mod state;
 #[cfg(feature = "testing")]
 pub mod testing;
+#[cfg(feature = "testing")]
+pub mod testing3;
 pub mod types;
 
 pub use instance::State;

@@ -1,5 +1,6 @@
 //! A minimal FMI 2.0 CS importer for tests, and a conformance suite every FMU crate runs on
-//! each of its models through the real C ABI of its built library.
+//! each of its models through the real C ABI of its built library (FMI 2.0 here, then FMI
+//! 3.0 in [`crate::testing3`]).
 //!
 //! Enabled by the `testing` feature (a dev-dependency of the FMU crates), so the shipped
 //! libraries never contain it.
@@ -510,6 +511,8 @@ pub fn conformance<M: Model>(lib: &Library, fixture: &Fixture) {
     status_queries::<M>(lib, fixture);
     logging::<M>(lib);
     threads::<M>(lib, fixture);
+    // The same library through its FMI 3.0 ABI, against the FMI 2.0 results above.
+    crate::testing3::conformance::<M>(&lib.path, lib, fixture);
 }
 
 fn instantiation<M: Model>(lib: &Library) {

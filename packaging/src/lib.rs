@@ -17,6 +17,24 @@ pub const FMU_CRATES: &[&str] = &["fmu-road", "fmu-plant", "fmu-damper", "fmu-co
 /// Platform folder of the FMI 2.0 standard for the machine we build on.
 pub const PLATFORM: &str = "linux64";
 
+/// Platform tuple of the FMI 3.0 standard (section 2.5.1.1) for the same machine.
+pub const PLATFORM3: &str = "x86_64-linux";
+
+/// Where FMI 3.0 archives go inside dist/, one folder per standard as the Reference FMUs
+/// ship them; FMI 2.0 archives stay at the top so that existing paths keep working.
+pub const FMI3_DIR: &str = "3.0";
+
+/// Every function a shipped binary exports: both standards, from one library.
+pub fn expected_exports() -> Vec<&'static str> {
+    let mut all: Vec<&str> = fmi_cs::FMI2_CS_FUNCTIONS
+        .iter()
+        .chain(fmi_cs::FMI3_FUNCTIONS)
+        .copied()
+        .collect();
+    all.sort_unstable();
+    all
+}
+
 /// Shared libraries an FMU binary may depend on: the C runtime and the loader.
 pub const ALLOWED_NEEDED: &[&str] = &[
     "libc.so.6",
@@ -33,6 +51,8 @@ pub struct Described {
     pub model_identifier: String,
     pub guid: String,
     pub model_description: String,
+    pub instantiation_token: String,
+    pub model_description3: String,
     pub documentation: String,
     pub variables_markdown: String,
 }
@@ -115,6 +135,8 @@ pub fn describe_library(path: &Path) -> Result<Vec<Described>, String> {
             documentation: get(2)?,
             variables_markdown: get(3)?,
             guid: get(4)?,
+            model_description3: get(5)?,
+            instantiation_token: get(6)?,
         });
     }
     Ok(models)
@@ -245,8 +267,99 @@ pub fn check_binary_accepts(path: &Path, model: &Described) -> Result<(), String
     Ok(())
 }
 
+type Log3 = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
+
+unsafe extern "C" fn print_log3(
+    _env: *mut c_void,
+    status: i32,
+    category: *const c_char,
+    message: *const c_char,
+) {
+    let s = |p: *const c_char| CStr::from_ptr(p).to_string_lossy().into_owned();
+    eprintln!("  {} status {status}: {}", s(category), s(message));
+}
+
+type Instantiate3Fn = unsafe extern "C" fn(
+    *const c_char,
+    *const c_char,
+    *const c_char,
+    u8,
+    u8,
+    u8,
+    u8,
+    *const u32,
+    usize,
+    *mut c_void,
+    Option<Log3>,
+    *const c_void,
+) -> *mut c_void;
+
+/// Instantiate `model` through `fmi3InstantiateCoSimulation` with the instantiation token of
+/// its FMI 3.0 description.
+pub fn check_binary_accepts3(path: &Path, model: &Described) -> Result<(), String> {
+    // SAFETY: our own FMU library.
+    let lib = unsafe { libloading::Library::new(path) }.map_err(|e| e.to_string())?;
+    // SAFETY: FMI 3.0 signatures.
+    let (instantiate, free) = unsafe {
+        (
+            lib.get::<Instantiate3Fn>(b"fmi3InstantiateCoSimulation\0")
+                .map_err(|e| e.to_string())?,
+            lib.get::<FreeFn>(b"fmi3FreeInstance\0")
+                .map_err(|e| e.to_string())?,
+        )
+    };
+    let name = CString::new("packaging-check").unwrap();
+    let token = CString::new(model.instantiation_token.as_str()).map_err(|e| e.to_string())?;
+    // SAFETY: valid arguments per FMI 3.0.
+    let c = unsafe {
+        instantiate(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            Some(print_log3),
+            std::ptr::null(),
+        )
+    };
+    if c.is_null() {
+        return Err(format!(
+            "{}: the shipped binary refuses instantiationToken {} of its own FMI 3.0 description",
+            model.model_identifier, model.instantiation_token
+        ));
+    }
+    // SAFETY: instance from this library.
+    unsafe { free(c) };
+    Ok(())
+}
+
+/// The FMI standards an archive can be written for.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Standard {
+    Fmi2,
+    Fmi3,
+}
+
 /// A `.fmu` archive: fixed entry order and timestamps, so the same inputs give the same bytes.
 pub fn fmu_archive(model: &Described, binary: &[u8]) -> Result<Vec<u8>, String> {
+    fmu_archive_for(Standard::Fmi2, model, binary)
+}
+
+/// The archive of one standard: its model description and its platform folder.
+pub fn fmu_archive_for(
+    standard: Standard,
+    model: &Described,
+    binary: &[u8],
+) -> Result<Vec<u8>, String> {
+    let (description, platform) = match standard {
+        Standard::Fmi2 => (&model.model_description, PLATFORM),
+        Standard::Fmi3 => (&model.model_description3, PLATFORM3),
+    };
     use zip::write::SimpleFileOptions;
     let mut buffer = std::io::Cursor::new(Vec::new());
     {
@@ -256,12 +369,9 @@ pub fn fmu_archive(model: &Described, binary: &[u8]) -> Result<Vec<u8>, String> 
             .last_modified_time(zip::DateTime::default())
             .unix_permissions(0o644);
         let entries: [(String, &[u8]); 3] = [
+            ("modelDescription.xml".into(), description.as_bytes()),
             (
-                "modelDescription.xml".into(),
-                model.model_description.as_bytes(),
-            ),
-            (
-                format!("binaries/{PLATFORM}/{}.so", model.model_identifier),
+                format!("binaries/{platform}/{}.so", model.model_identifier),
                 binary,
             ),
             (
@@ -287,6 +397,9 @@ mod tests {
             model_identifier: "Toy".into(),
             guid: "{g}".into(),
             model_description: "<?xml version=\"1.0\"?><fmiModelDescription/>".into(),
+            instantiation_token: "{t}".into(),
+            model_description3: "<?xml version=\"1.0\"?><fmiModelDescription fmiVersion=\"3.0\"/>"
+                .into(),
             documentation: "<html></html>".into(),
             variables_markdown: String::new(),
         }
@@ -313,6 +426,17 @@ mod tests {
             let entry = zip.by_index(i).unwrap();
             assert_eq!(entry.last_modified(), Some(zip::DateTime::default()));
         }
+    }
+
+    #[test]
+    fn fmi3_archives_use_the_fmi3_platform_tuple() {
+        let a = fmu_archive_for(Standard::Fmi3, &model(), b"\x7fELF binary").unwrap();
+        let mut zip = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
+        assert!(zip.by_name("binaries/x86_64-linux/Toy.so").is_ok());
+        let mut md = String::new();
+        std::io::Read::read_to_string(&mut zip.by_name("modelDescription.xml").unwrap(), &mut md)
+            .unwrap();
+        assert!(md.contains("fmiVersion=\"3.0\""));
     }
 
     #[test]

@@ -13,6 +13,9 @@ fn run(dist: &Path) -> Result<(), String> {
     cargo_build(FMU_CRATES, false, &shipped_dir)?;
 
     std::fs::create_dir_all(dist).map_err(|e| format!("{}: {e}", dist.display()))?;
+    let dist3 = dist.join(FMI3_DIR);
+    std::fs::create_dir_all(&dist3).map_err(|e| format!("{}: {e}", dist3.display()))?;
+    let expected = expected_exports();
     let mut tables = String::new();
     for krate in FMU_CRATES {
         let lib = library_file_name(krate);
@@ -26,9 +29,9 @@ fn run(dist: &Path) -> Result<(), String> {
         let extra: Vec<_> = report
             .exported_functions
             .iter()
-            .filter(|s| !fmi_cs::FMI2_CS_FUNCTIONS.contains(&s.as_str()))
+            .filter(|s| !expected.contains(&s.as_str()))
             .collect();
-        let missing: Vec<_> = fmi_cs::FMI2_CS_FUNCTIONS
+        let missing: Vec<_> = expected
             .iter()
             .filter(|s| !report.exported_functions.iter().any(|e| e == *s))
             .collect();
@@ -49,9 +52,12 @@ fn run(dist: &Path) -> Result<(), String> {
         let binary = std::fs::read(&shipped).map_err(|e| e.to_string())?;
         for model in &models {
             check_binary_accepts(&shipped, model)?;
-            let archive = fmu_archive(model, &binary)?;
+            check_binary_accepts3(&shipped, model)?;
+            let archive = fmu_archive_for(Standard::Fmi2, model, &binary)?;
             let name = format!("{}.fmu", model.model_identifier);
             std::fs::write(dist.join(&name), &archive).map_err(|e| e.to_string())?;
+            let archive3 = fmu_archive_for(Standard::Fmi3, model, &binary)?;
+            std::fs::write(dist3.join(&name), &archive3).map_err(|e| e.to_string())?;
             tables.push_str(&format!(
                 "### {}\n\n{}\n",
                 model.model_identifier, model.variables_markdown
@@ -60,6 +66,11 @@ fn run(dist: &Path) -> Result<(), String> {
                 "dist/{name:<28} {:>8} bytes  GUID {}",
                 archive.len(),
                 model.guid
+            );
+            println!(
+                "dist/{FMI3_DIR}/{name:<24} {:>8} bytes  instantiationToken {}",
+                archive3.len(),
+                model.instantiation_token
             );
         }
     }

@@ -1,4 +1,7 @@
-"""A fixed-step co-simulation master on FMPy's FMI 2.0 CS API.
+"""A fixed-step co-simulation master on FMPy's FMI 2.0 and FMI 3.0 CS APIs.
+
+Each FMU is driven through the standard its modelDescription.xml declares (FMPy's FMU2Slave
+or FMU3Slave; FMI 3.0 without Event Mode), so a system may mix FMI 2.0 and FMI 3.0 FMUs.
 
 Every connection is exchanged every communication step. Components are visited in the
 order of their direct-feedthrough dependencies (from each FMU's ModelStructure), so a
@@ -22,6 +25,7 @@ import time
 import fmpy
 import numpy as np
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 from . import ssp
 
@@ -32,7 +36,9 @@ class _Slave:
         self.md = fmpy.read_model_description(str(fmu_path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         unzipdir = fmpy.extract(str(fmu_path), unzipdir=str(unzip_root / component.name))
-        self.fmu = FMU2Slave(
+        self.fmi3 = self.md.fmiVersion.startswith("3.")
+        # FMPy reads FMI 3.0's instantiationToken into `guid` too.
+        self.fmu = (FMU3Slave if self.fmi3 else FMU2Slave)(
             guid=self.md.guid,
             unzipDirectory=unzipdir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
@@ -52,18 +58,26 @@ class _Slave:
 
     def instantiate(self, start, stop):
         self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=start, stopTime=stop)
+        if not self.fmi3:
+            self.fmu.setupExperiment(startTime=start, stopTime=stop)
         for name, value in self.parameters.items():
             v = self.vars[name]
-            if v.type == "Real":
-                self.fmu.setReal([v.valueReference], [float(value)])
-            elif v.type == "Integer":
-                self.fmu.setInteger([v.valueReference], [int(value)])
+            vr = [v.valueReference]
+            if v.type in ("Real", "Float64"):
+                (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(vr, [float(value)])
+            elif v.type in ("Integer", "Int32"):
+                (self.fmu.setInt32 if self.fmi3 else self.fmu.setInteger)(vr, [int(value)])
+            elif v.type == "Enumeration":
+                (self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger)(vr, [int(value)])
             elif v.type == "Boolean":
-                self.fmu.setBoolean([v.valueReference], [bool(value)])
+                self.fmu.setBoolean(vr, [bool(value)])
             else:
-                self.fmu.setString([v.valueReference], [str(value)])
-        self.fmu.enterInitializationMode()
+                self.fmu.setString(vr, [str(value)])
+        if self.fmi3:
+            # FMI 3.0 takes the experiment with EnterInitializationMode.
+            self.fmu.enterInitializationMode(startTime=start, stopTime=stop)
+        else:
+            self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
     def free(self):
@@ -79,15 +93,22 @@ class _RealBlock:
         self.n = len(names)
         self.vrs = (ctypes.c_uint * self.n)(*[slave.vr(n) for n in names])
         self.values = (ctypes.c_double * self.n)()
+        fmu = slave.fmu
+        # FMI 3.0's calls take nValues after the array (one value per scalar variable).
+        extra = (self.n,) if slave.fmi3 else ()
+        args = (fmu.component, self.vrs, self.n, self.values) + extra
+        getter, setter = (fmu.fmi3GetFloat64, fmu.fmi3SetFloat64) if slave.fmi3 else (fmu.fmi2GetReal, fmu.fmi2SetReal)
+        self._get = lambda: getter(*args)
+        self._set = lambda: setter(*args)
 
     def get(self):
-        self.slave.fmu.fmi2GetReal(self.slave.fmu.component, self.vrs, self.n, self.values)
+        self._get()
         return self.values
 
     def set(self, values):
         for i, x in enumerate(values):
             self.values[i] = x
-        self.slave.fmu.fmi2SetReal(self.slave.fmu.component, self.vrs, self.n, self.values)
+        self._set()
 
 
 class _DiscreteBlock:
@@ -97,12 +118,24 @@ class _DiscreteBlock:
         self.slave = slave
         self.n = len(names)
         self.vrs = (ctypes.c_uint * self.n)(*[slave.vr(n) for n in names])
-        self.values = (ctypes.c_int * self.n)()
         fmu = slave.fmu
-        self.call = fmu.fmi2GetInteger if kind == "Integer" else fmu.fmi2GetBoolean
+        if slave.fmi3:
+            # fmi3Boolean is a C bool (one byte), Int32 a C int, Enumerations are Int64.
+            ctype, call = {
+                "Int32": (ctypes.c_int32, fmu.fmi3GetInt32),
+                "Enumeration": (ctypes.c_int64, fmu.fmi3GetInt64),
+                "Boolean": (ctypes.c_bool, fmu.fmi3GetBoolean),
+            }[kind]
+            self.values = (ctype * self.n)()
+            self.args = (fmu.component, self.vrs, self.n, self.values, self.n)
+        else:
+            call = fmu.fmi2GetInteger if kind in ("Integer", "Enumeration") else fmu.fmi2GetBoolean
+            self.values = (ctypes.c_int * self.n)()
+            self.args = (fmu.component, self.vrs, self.n, self.values)
+        self.call = call
 
     def get(self):
-        self.call(self.slave.fmu.component, self.vrs, self.n, self.values)
+        self.call(*self.args)
         return self.values
 
 
@@ -117,9 +150,9 @@ def _read_blocks(slave, names):
     blocks = []
     for kind, positions in by_type.items():
         chosen = [names[k] for k in positions]
-        if kind == "Real":
+        if kind in ("Real", "Float64"):
             blocks.append((_RealBlock(slave, chosen), positions))
-        elif kind in ("Integer", "Boolean"):
+        elif kind in ("Integer", "Int32", "Enumeration", "Boolean"):
             blocks.append((_DiscreteBlock(slave, chosen, kind), positions))
         else:
             raise TypeError(f"{slave.name}.{chosen[0]}: {kind} outputs cannot be recorded")
