@@ -156,6 +156,9 @@ pub unsafe fn guard(
 }
 
 /// Slices from the importer's (pointer, length) pairs; `n == 0` needs no valid pointer.
+///
+/// # Safety
+/// A non-NULL `p` must point to `n` valid elements for the duration of the call.
 pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Outcome<&'a [T]> {
     if n == 0 {
         Ok(&[])
@@ -166,6 +169,8 @@ pub unsafe fn slice<'a, T>(p: *const T, n: usize) -> Outcome<&'a [T]> {
     }
 }
 
+/// # Safety
+/// As [`slice`], writable.
 pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Outcome<&'a mut [T]> {
     if n == 0 {
         Ok(&mut [])
@@ -176,6 +181,8 @@ pub unsafe fn slice_mut<'a, T>(p: *mut T, n: usize) -> Outcome<&'a mut [T]> {
     }
 }
 
+/// # Safety
+/// `s` NULL or a NUL-terminated C string valid for the duration of the call.
 pub unsafe fn text<'a>(s: *const std::ffi::c_char) -> Option<&'a str> {
     if s.is_null() {
         None
@@ -185,6 +192,9 @@ pub unsafe fn text<'a>(s: *const std::ffi::c_char) -> Option<&'a str> {
 }
 
 /// Strings from the importer's array, each checked to be non-NULL UTF-8.
+///
+/// # Safety
+/// As [`slice`] for the array, as [`text`] for each element.
 pub unsafe fn texts<'a>(
     function: &str,
     p: *const *const std::ffi::c_char,
@@ -201,6 +211,8 @@ pub unsafe fn texts<'a>(
     Ok(out)
 }
 
+/// # Safety
+/// `p` NULL or valid for a write of `T`.
 pub unsafe fn write<T>(p: *mut T, value: T) -> Outcome {
     if p.is_null() {
         return Err(rejected("output pointer is NULL"));
