@@ -44,14 +44,19 @@ def test_same_table_as_the_fmi2_description(fmu):
     assert md3.coSimulation is not None and md3.modelExchange is None and md3.scheduledExecution is None
     assert md3.coSimulation.canGetAndSetFMUstate and md3.coSimulation.canSerializeFMUstate
     assert md3.coSimulation.canHandleVariableCommunicationStepSize
-    fmi3_type = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String",
-                 "Enumeration": "Enumeration"}
+    fmi3_type = {"Real": "Float64", "Integer": "Int32", "Boolean": "Boolean", "String": "String"}
     rows = [v for v in md3.modelVariables if v.causality != "independent"]
-    assert [(v.name, v.valueReference, v.causality, v.variability, v.type, v.unit, v.start)
-            for v in rows] == [
-        (v.name, v.valueReference, v.causality, v.variability, fmi3_type[v.type], v.unit,
-         v.start) for v in md2.modelVariables
+    assert [(v.name, v.valueReference, v.causality, v.variability, v.unit, v.start) for v in rows] == [
+        (v.name, v.valueReference, v.causality, v.variability, v.unit, v.start) for v in md2.modelVariables
     ]
+    for v3, v2 in zip(rows, md2.modelVariables):
+        # Selectors are Integers in FMI 2.0 (libcosim drops Enumerations), Enumerations of
+        # the same values in FMI 3.0.
+        if v3.type == "Enumeration":
+            assert v2.type == "Integer" and (v2.min, v2.max) == ("1", str(len(v3.declaredType.items))), v3.name
+            assert [int(i.value) for i in v3.declaredType.items] == list(range(1, len(v3.declaredType.items) + 1))
+        else:
+            assert v3.type == fmi3_type[v2.type], v3.name
     (time,) = [v for v in md3.modelVariables if v.causality == "independent"]
     assert (time.name, time.type, time.unit) == ("time", "Float64", "s")
     deps3 = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md3.outputs}

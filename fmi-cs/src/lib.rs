@@ -33,7 +33,7 @@ pub mod testing3;
 pub mod types;
 
 pub use instance::State;
-pub use model_description::{self, Describe, Experiment, Var};
+pub use model_description::{self, Describe, Experiment, Item, Selector, Var};
 
 /// The physics side of an FMU. Inputs and parameters arrive through the setters of the
 /// variable table; the layer guarantees they are finite and within their declared range.

@@ -70,8 +70,13 @@ type InstantiateMe = unsafe extern "C" fn(
     fmi3InstanceEnvironment,
     Option<fmi3LogMessageCallback>,
 ) -> fmi3Instance;
-type Get<T> =
-    unsafe extern "C" fn(fmi3Instance, *const fmi3ValueReference, usize, *mut T, usize) -> fmi3Status;
+type Get<T> = unsafe extern "C" fn(
+    fmi3Instance,
+    *const fmi3ValueReference,
+    usize,
+    *mut T,
+    usize,
+) -> fmi3Status;
 type Set<T> = unsafe extern "C" fn(
     fmi3Instance,
     *const fmi3ValueReference,
@@ -90,14 +95,8 @@ pub struct Library {
     pub free_instance: unsafe extern "C" fn(fmi3Instance),
     pub set_debug_logging:
         unsafe extern "C" fn(fmi3Instance, fmi3Boolean, usize, *const fmi3String) -> fmi3Status,
-    pub enter_initialization_mode: unsafe extern "C" fn(
-        fmi3Instance,
-        fmi3Boolean,
-        f64,
-        f64,
-        fmi3Boolean,
-        f64,
-    ) -> fmi3Status,
+    pub enter_initialization_mode:
+        unsafe extern "C" fn(fmi3Instance, fmi3Boolean, f64, f64, fmi3Boolean, f64) -> fmi3Status,
     pub exit_initialization_mode: Simple,
     pub enter_event_mode: Simple,
     pub enter_step_mode: Simple,
@@ -109,12 +108,18 @@ pub struct Library {
     pub get_int32: Get<i32>,
     pub set_int32: Set<i32>,
     pub set_uint64: Set<u64>,
+    pub get_int64: Get<i64>,
+    pub set_int64: Set<i64>,
     pub get_boolean: Get<fmi3Boolean>,
     pub set_boolean: Set<fmi3Boolean>,
     pub get_string: Get<fmi3String>,
     pub set_string: Set<fmi3String>,
-    pub get_clock:
-        unsafe extern "C" fn(fmi3Instance, *const fmi3ValueReference, usize, *mut fmi3Clock) -> fmi3Status,
+    pub get_clock: unsafe extern "C" fn(
+        fmi3Instance,
+        *const fmi3ValueReference,
+        usize,
+        *mut fmi3Clock,
+    ) -> fmi3Status,
     pub get_number_of_variable_dependencies:
         unsafe extern "C" fn(fmi3Instance, fmi3ValueReference, *mut usize) -> fmi3Status,
     pub get_variable_dependencies: unsafe extern "C" fn(
@@ -180,6 +185,8 @@ impl Library {
             get_int32: f!("fmi3GetInt32"),
             set_int32: f!("fmi3SetInt32"),
             set_uint64: f!("fmi3SetUInt64"),
+            get_int64: f!("fmi3GetInt64"),
+            set_int64: f!("fmi3SetInt64"),
             get_boolean: f!("fmi3GetBoolean"),
             set_boolean: f!("fmi3SetBoolean"),
             get_string: f!("fmi3GetString"),
@@ -285,14 +292,7 @@ impl<'a> Instance<'a> {
         let (mut event, mut stop, mut early, mut last) = (7u8, 7u8, 7u8, f64::NAN);
         let status = unsafe {
             (self.lib.do_step)(
-                self.c,
-                t,
-                h,
-                fmi3True,
-                &mut event,
-                &mut stop,
-                &mut early,
-                &mut last,
+                self.c, t, h, fmi3True, &mut event, &mut stop, &mut early, &mut last,
             )
         };
         Step {
@@ -314,7 +314,13 @@ impl<'a> Instance<'a> {
 
     pub fn set_float64(&self, vrs: &[u32], values: &[f64]) -> fmi3Status {
         unsafe {
-            (self.lib.set_float64)(self.c, vrs.as_ptr(), vrs.len(), values.as_ptr(), values.len())
+            (self.lib.set_float64)(
+                self.c,
+                vrs.as_ptr(),
+                vrs.len(),
+                values.as_ptr(),
+                values.len(),
+            )
         }
     }
 
@@ -323,6 +329,11 @@ impl<'a> Instance<'a> {
         unsafe {
             match value {
                 Value::Real(x) => self.set_float64(&[r], &[*x]),
+                Value::Integer(x)
+                    if M::VARIABLES[r as usize].fmi3_type() == Fmi3Type::Enumeration =>
+                {
+                    (self.lib.set_int64)(self.c, &r, 1, &i64::from(*x), 1)
+                }
                 Value::Integer(x) => (self.lib.set_int32)(self.c, &r, 1, x, 1),
                 Value::Boolean(x) => (self.lib.set_boolean)(self.c, &r, 1, &(*x as u8), 1),
                 Value::String(x) => {
@@ -426,7 +437,10 @@ pub fn trajectory<M: Model>(
         assert_eq!(s, fmi3OK, "{}", inst.log.texts());
         out.extend(y);
         let (_, now) = inst.get_float64(&[time_vr]);
-        assert_eq!(now[0], t, "the independent variable 'time' follows the steps");
+        assert_eq!(
+            now[0], t,
+            "the independent variable 'time' follows the steps"
+        );
     }
     out
 }
@@ -450,8 +464,17 @@ pub fn conformance<M: Model>(path: &Path, lib2: &t2::Library, fixture: &Fixture)
 
 fn instantiation<M: Model>(lib: &Library) {
     let tok = token::<M>();
-    let (inst, log) = Instance::try_new(lib, "x", "{00000000-0000-0000-0000-000000000000}", false, &[]);
-    assert!(inst.is_none() && log.contains("instantiationToken") && log.contains("does not match"), "{log}");
+    let (inst, log) = Instance::try_new(
+        lib,
+        "x",
+        "{00000000-0000-0000-0000-000000000000}",
+        false,
+        &[],
+    );
+    assert!(
+        inst.is_none() && log.contains("instantiationToken") && log.contains("does not match"),
+        "{log}"
+    );
     // The FMI 2.0 GUID is a different interface description: refused as a token.
     let (inst, log) = Instance::try_new(lib, "x", &model_description::guid::<M>(), false, &[]);
     assert!(inst.is_none(), "{log}");
@@ -460,7 +483,10 @@ fn instantiation<M: Model>(lib: &Library) {
     let (inst, log) = Instance::try_new(lib, "x", &tok, true, &[]);
     assert!(inst.is_none() && log.contains("eventModeUsed"), "{log}");
     let (inst, log) = Instance::try_new(lib, "x", &tok, false, &[0]);
-    assert!(inst.is_none() && log.contains("requiredIntermediateVariables"), "{log}");
+    assert!(
+        inst.is_none() && log.contains("requiredIntermediateVariables"),
+        "{log}"
+    );
     // Model Exchange is not offered, and says so.
     let log = Box::<Log>::default();
     let name = CString::new("me").unwrap();
@@ -502,7 +528,11 @@ fn instantiation<M: Model>(lib: &Library) {
     unsafe { (lib.free_instance)(null_mut()) };
     // Messages carry the instance name (FMI 3.0's logger has no argument for it).
     let inst = Instance::new(lib, &tok);
-    expect_error(&inst, inst.step(0.0, 1e-3).status, "[instance3] fmi3DoStep: illegal call sequence");
+    expect_error(
+        &inst,
+        inst.step(0.0, 1e-3).status,
+        "[instance3] fmi3DoStep: illegal call sequence",
+    );
 }
 
 fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
@@ -532,6 +562,21 @@ fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &F
                 }
                 assert_eq!(a, b, "{}", v.name);
             }
+            Access::Integer(..) => {
+                // A selector: Integer in FMI 2.0, Enumeration (read as Int64) in FMI 3.0.
+                let (mut a, mut b) = (0i32, 0i64);
+                unsafe {
+                    assert_eq!((lib2.get_integer)(inst2.c, &r, 1, &mut a), fmi2OK);
+                    assert_eq!((lib.get_int64)(inst3.c, &r, 1, &mut b, 1), fmi3OK);
+                }
+                assert_eq!(i64::from(a), b, "{}", v.name);
+                let mut k = 0i32;
+                expect_error(
+                    &inst3,
+                    unsafe { (lib.get_int32)(inst3.c, &r, 1, &mut k, 1) },
+                    "an Enumeration variable, not Int32",
+                );
+            }
             Access::Boolean(..) => {
                 let (mut a, mut b) = (0i32, 7u8);
                 unsafe {
@@ -544,7 +589,10 @@ fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &F
             Access::String(..) => {
                 let (_, a) = inst2.get_string(r);
                 let mut p: fmi3String = null();
-                assert_eq!(unsafe { (lib.get_string)(inst3.c, &r, 1, &mut p, 1) }, fmi3OK);
+                assert_eq!(
+                    unsafe { (lib.get_string)(inst3.c, &r, 1, &mut p, 1) },
+                    fmi3OK
+                );
                 let b = unsafe { CStr::from_ptr(p) }.to_string_lossy();
                 assert_eq!(a, b, "{}", v.name);
             }
@@ -557,7 +605,11 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
     let inst = ready::<M>(lib, fixture);
     let n = M::VARIABLES.len() as u32;
     let time_vr = model_description::time_value_reference::<M>();
-    expect_error(&inst, inst.get_float64(&[n + 7]).0, "unknown value reference");
+    expect_error(
+        &inst,
+        inst.get_float64(&[n + 7]).0,
+        "unknown value reference",
+    );
     expect_error(&inst, inst.set_float64(&[time_vr], &[1.0]), "'time'");
     // nValues must match nValueReferences for scalars.
     let mut two = [0.0; 2];
@@ -596,7 +648,11 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
             (Access::Real(..), Causality::Input) => {
                 // A rejected set changes nothing, not even the valid values beside it.
                 let (_, before) = inst.get_float64(&[r]);
-                expect_error(&inst, inst.set_float64(&[r, r], &[before[0] + 1.0, f64::NAN]), v.name);
+                expect_error(
+                    &inst,
+                    inst.set_float64(&[r, r], &[before[0] + 1.0, f64::NAN]),
+                    v.name,
+                );
                 let (_, after) = inst.get_float64(&[r]);
                 assert_eq!(bits(&before), bits(&after), "{}", v.name);
                 let mut k = 0i32;
@@ -615,12 +671,37 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
             _ => {}
         }
     }
-    // Before initialization, a parameter's range is checked as in FMI 2.0.
+    // Before initialization, a parameter's range is checked as in FMI 2.0; an Enumeration
+    // value must be one of its items (Int64 values beyond Int32 included).
+    let fresh = Instance::new(lib, &token::<M>());
+    for (i, v) in M::VARIABLES.iter().enumerate() {
+        if let Some(sel) = v.selector {
+            let r = i as u32;
+            for bad in [0i64, sel.items.len() as i64 + 1, i64::from(i32::MAX) + 1] {
+                expect_error(
+                    &fresh,
+                    unsafe { (lib.set_int64)(fresh.c, &r, 1, &bad, 1) },
+                    v.name,
+                );
+            }
+            assert_eq!(
+                unsafe { (lib.set_int64)(fresh.c, &r, 1, &(sel.items.len() as i64), 1) },
+                fmi3OK,
+                "{}",
+                fresh.log.texts()
+            );
+        }
+    }
+    drop(fresh);
     let fresh = Instance::new(lib, &token::<M>());
     for (i, v) in M::VARIABLES.iter().enumerate() {
         if let (Access::Real(..), Causality::Parameter) = (&v.access, v.causality) {
             if let Some(hi) = v.max {
-                expect_error(&fresh, fresh.set_float64(&[i as u32], &[hi + 1.0 + hi.abs()]), v.name);
+                expect_error(
+                    &fresh,
+                    fresh.set_float64(&[i as u32], &[hi + 1.0 + hi.abs()]),
+                    v.name,
+                );
             }
             expect_error(&fresh, fresh.set_float64(&[i as u32], &[f64::NAN]), v.name);
         }
@@ -651,7 +732,10 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
     expect_error(&inst, inst.step(0.02, 0.0).status, "communicationStepSize");
     let bad = inst.step(0.5, 1e-3);
     expect_error(&inst, bad.status, "fmi3DoStep: currentCommunicationPoint");
-    assert_eq!(bad.last_successful_time, 0.02, "a refused step says where the instance is");
+    assert_eq!(
+        bad.last_successful_time, 0.02,
+        "a refused step says where the instance is"
+    );
     // NULL out-arguments are refused before anything happens.
     let (mut a, mut b, mut c) = (0u8, 0u8, 0u8);
     let s = unsafe { (lib.do_step)(inst.c, 0.02, 1e-3, 1, &mut a, &mut b, &mut c, null_mut()) };
@@ -670,7 +754,11 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
 
     // Terminate, then only reset brings it back; reset restores Instantiated.
     assert_eq!(unsafe { (lib.terminate)(inst.c) }, fmi3OK);
-    expect_error(&inst, inst.step(0.021, 1e-3).status, "illegal call sequence");
+    expect_error(
+        &inst,
+        inst.step(0.021, 1e-3).status,
+        "illegal call sequence",
+    );
     assert_eq!(unsafe { (lib.reset)(inst.c) }, fmi3OK);
     for (name, value) in &fixture.setup {
         inst.set_value::<M>(name, value);
@@ -681,10 +769,19 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
     // A model refusing its parameters puts the instance into the Error state.
     if let Some((name, value)) = &fixture.refused_by_initialize {
         let broken = Instance::new(lib, &token::<M>());
-        assert_eq!(broken.set_value::<M>(name, value), fmi3OK, "{}", broken.log.texts());
+        assert_eq!(
+            broken.set_value::<M>(name, value),
+            fmi3OK,
+            "{}",
+            broken.log.texts()
+        );
         assert_eq!(broken.enter_init(0.0, None), fmi3OK);
         expect_error(&broken, broken.exit_init(), name);
-        expect_error(&broken, broken.step(0.0, 1e-3).status, "illegal call sequence");
+        expect_error(
+            &broken,
+            broken.step(0.0, 1e-3).status,
+            "illegal call sequence",
+        );
         assert_eq!(unsafe { (lib.reset)(broken.c) }, fmi3OK);
         broken.initialize();
     }
@@ -698,7 +795,11 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
     let first = trajectory::<M>(&inst, fixture, 50.0 * h, 100, h);
     assert_eq!(unsafe { (lib.set_fmu_state)(inst.c, saved) }, fmi3OK);
     let again = trajectory::<M>(&inst, fixture, 50.0 * h, 100, h);
-    assert_eq!(bits(&first), bits(&again), "save/step/restore/step must be bit-identical");
+    assert_eq!(
+        bits(&first),
+        bits(&again),
+        "save/step/restore/step must be bit-identical"
+    );
 
     // Serialized through FMI 3.0, restored into a second FMI 3.0 instance...
     let bytes = inst.serialize(saved);
@@ -711,8 +812,14 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
         other.log.texts()
     );
     assert_eq!(unsafe { (lib.set_fmu_state)(other.c, restored) }, fmi3OK);
-    assert_eq!(bits(&first), bits(&trajectory::<M>(&other, fixture, 50.0 * h, 100, h)));
-    assert_eq!(unsafe { (lib.free_fmu_state)(other.c, &mut restored) }, fmi3OK);
+    assert_eq!(
+        bits(&first),
+        bits(&trajectory::<M>(&other, fixture, 50.0 * h, 100, h))
+    );
+    assert_eq!(
+        unsafe { (lib.free_fmu_state)(other.c, &mut restored) },
+        fmi3OK
+    );
     assert!(restored.is_null());
 
     // ...and into an FMI 2.0 instance of the same library: one core, one state format.
@@ -721,7 +828,10 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
     let (s, state2) = inst2.deserialize(&bytes);
     assert_eq!(s, fmi2OK, "{}", inst2.log.texts());
     assert_eq!(inst2.set_state(state2), fmi2OK);
-    assert_eq!(bits(&first), bits(&t2::trajectory::<M>(&inst2, fixture, 50.0 * h, 100, h)));
+    assert_eq!(
+        bits(&first),
+        bits(&t2::trajectory::<M>(&inst2, fixture, 50.0 * h, 100, h))
+    );
     inst2.free_state(state2);
 
     // Damaged buffers are refused with FMI 3.0's names.
@@ -804,9 +914,21 @@ fn dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
 
 fn not_offered<M: Model>(lib: &Library, fixture: &Fixture) {
     let inst = ready::<M>(lib, fixture);
-    expect_error(&inst, unsafe { (lib.enter_event_mode)(inst.c) }, "not supported");
-    expect_error(&inst, unsafe { (lib.enter_step_mode)(inst.c) }, "hasEventMode");
-    expect_error(&inst, unsafe { (lib.set_time)(inst.c, 0.0) }, "Model Exchange");
+    expect_error(
+        &inst,
+        unsafe { (lib.enter_event_mode)(inst.c) },
+        "not supported",
+    );
+    expect_error(
+        &inst,
+        unsafe { (lib.enter_step_mode)(inst.c) },
+        "hasEventMode",
+    );
+    expect_error(
+        &inst,
+        unsafe { (lib.set_time)(inst.c, 0.0) },
+        "Model Exchange",
+    );
     // None of it changed the instance.
     assert_eq!(inst.step(0.0, 1e-3).status, fmi3OK, "{}", inst.log.texts());
     // Logging categories as declared; an unknown one is refused.

@@ -4,7 +4,8 @@
 //! (`Float64`, `Int32`, `Boolean`, `String` with a `Start` child, `Enumeration`), the
 //! mandatory independent variable `time`, `ModelStructure` entries by value reference (not
 //! by index), `instantiationToken` instead of `guid`, the Co-Simulation capability flags of
-//! FMI 3.0, and display units beside each unit.
+//! FMI 3.0, display units beside each unit, and selectors as true Enumerations (an
+//! `EnumerationType` per selector; FMI 2.0 keeps them Integers, see `Selector`).
 
 use crate::{
     format_real, units, Access, Causality, Describe, Fmi3Type, Initial, Var, Variability,
@@ -33,6 +34,8 @@ struct FmiModelDescription {
     co_simulation: CoSimulation,
     #[serde(rename = "UnitDefinitions", skip_serializing_if = "Vec::is_empty")]
     unit_definitions: Vec<UnitDefinitions>,
+    #[serde(rename = "TypeDefinitions", skip_serializing_if = "Vec::is_empty")]
+    type_definitions: Vec<TypeDefinitions>,
     #[serde(rename = "LogCategories")]
     log_categories: LogCategories,
     #[serde(rename = "DefaultExperiment")]
@@ -119,6 +122,32 @@ struct DisplayUnit {
 
 fn is_zero(x: &i32) -> bool {
     *x == 0
+}
+
+/// One `EnumerationType` per selector: its items with the values the Integer of FMI 2.0
+/// carries (1..n).
+#[derive(Serialize)]
+struct TypeDefinitions {
+    #[serde(rename = "EnumerationType")]
+    enumerations: Vec<EnumerationType>,
+}
+
+#[derive(Serialize)]
+struct EnumerationType {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "Item")]
+    items: Vec<EnumerationItem>,
+}
+
+#[derive(Serialize)]
+struct EnumerationItem {
+    #[serde(rename = "@name")]
+    name: &'static str,
+    #[serde(rename = "@value")]
+    value: i32,
+    #[serde(rename = "@description", skip_serializing_if = "str::is_empty")]
+    description: &'static str,
 }
 
 #[derive(Serialize)]
@@ -230,7 +259,7 @@ struct Enumeration {
     #[serde(flatten)]
     common: Common,
     #[serde(rename = "@declaredType")]
-    declared_type: String,
+    declared_type: &'static str,
     #[serde(rename = "@start", skip_serializing_if = "Option::is_none")]
     start: Option<String>,
 }
@@ -324,7 +353,7 @@ fn variable<M: Describe>(vr: u32, v: &Var<M>, model: &M) -> Variable {
         }),
         (Access::Integer(get, _), Fmi3Type::Enumeration) => Variable::Enumeration(Enumeration {
             common,
-            declared_type: v.name.to_string(),
+            declared_type: v.selector.map_or("", |sel| sel.type_name),
             start: with_start.then(|| get(model).to_string()),
         }),
         (Access::Integer(get, _), _) => Variable::Int32(Integer {
@@ -401,6 +430,31 @@ pub(crate) fn render<M: Describe>(token: &str) -> String {
             }
         })
         .collect();
+
+    let mut enumerations: Vec<EnumerationType> = Vec::new();
+    for sel in vars.iter().filter_map(|v| v.selector) {
+        if enumerations.iter().any(|e| e.name == sel.type_name) {
+            continue;
+        }
+        enumerations.push(EnumerationType {
+            name: sel.type_name,
+            items: sel
+                .items
+                .iter()
+                .enumerate()
+                .map(|(i, item)| EnumerationItem {
+                    name: item.name,
+                    value: crate::Selector::value_at(i),
+                    description: item.description,
+                })
+                .collect(),
+        });
+    }
+    let type_definitions = if enumerations.is_empty() {
+        Vec::new()
+    } else {
+        vec![TypeDefinitions { enumerations }]
+    };
 
     let mut variables = vec![Variable::Float64(Float64 {
         common: Common {
@@ -479,6 +533,7 @@ pub(crate) fn render<M: Describe>(token: &str) -> String {
             evaluate_discrete_states: false,
         },
         unit_definitions: vec![UnitDefinitions { units }],
+        type_definitions,
         log_categories: LogCategories {
             categories: LOG_CATEGORIES
                 .iter()
