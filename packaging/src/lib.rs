@@ -14,11 +14,9 @@ use std::process::Command;
 /// The crates that hold FMUs; each library may carry several models.
 pub const FMU_CRATES: &[&str] = &["fmu-road", "fmu-plant", "fmu-damper", "fmu-controller"];
 
-/// Platform folder of the FMI 2.0 standard for the machine we build on.
-pub const PLATFORM: &str = "linux64";
-
-/// Platform tuple of the FMI 3.0 standard (section 2.5.1.1) for the same machine.
-pub const PLATFORM3: &str = "x86_64-linux";
+pub mod binary_check;
+pub mod platforms;
+pub mod runners;
 
 /// Where FMI 3.0 archives go inside dist/, one folder per standard as the Reference FMUs
 /// ship them; FMI 2.0 archives stay at the top so that existing paths keep working.
@@ -34,17 +32,6 @@ pub fn expected_exports() -> Vec<&'static str> {
     all.sort_unstable();
     all
 }
-
-/// Shared libraries an FMU binary may depend on: the C runtime and the loader.
-pub const ALLOWED_NEEDED: &[&str] = &[
-    "libc.so.6",
-    "libm.so.6",
-    "libgcc_s.so.1",
-    "ld-linux-x86-64.so.2",
-    "libpthread.so.0",
-    "libdl.so.2",
-    "librt.so.1",
-];
 
 #[derive(Debug, Clone)]
 pub struct Described {
@@ -140,48 +127,6 @@ pub fn describe_library(path: &Path) -> Result<Vec<Described>, String> {
         });
     }
     Ok(models)
-}
-
-pub struct ElfReport {
-    pub exported_functions: Vec<String>,
-    pub needed: Vec<String>,
-}
-
-/// Dynamic symbols a library defines and the shared libraries it needs.
-pub fn elf_report(path: &Path) -> Result<ElfReport, String> {
-    use object::read::elf::{Dyn, ElfFile64, FileHeader};
-    use object::{Object, ObjectSymbol};
-    let data = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let elf = ElfFile64::<object::Endianness>::parse(&*data).map_err(|e| e.to_string())?;
-    let mut exported_functions: Vec<String> = elf
-        .dynamic_symbols()
-        .filter(|s| s.is_definition() && s.is_global())
-        .filter_map(|s| s.name().ok().map(str::to_string))
-        .collect();
-    exported_functions.sort();
-    let endian = elf.endian();
-    let header = elf.elf_header();
-    let mut needed = Vec::new();
-    let sections = header.sections(endian, &*data).map_err(|e| e.to_string())?;
-    if let Some((dynamic, index)) = sections
-        .dynamic(endian, &*data)
-        .map_err(|e| e.to_string())?
-    {
-        // `dynamic` also names the string table its entries point into.
-        let strings = sections
-            .strings(endian, &*data, index)
-            .map_err(|e| e.to_string())?;
-        for entry in dynamic {
-            if entry.d_tag(endian) as u32 == object::elf::DT_NEEDED {
-                let name = entry.string(endian, strings).map_err(|e| e.to_string())?;
-                needed.push(String::from_utf8_lossy(name).into_owned());
-            }
-        }
-    }
-    Ok(ElfReport {
-        exported_functions,
-        needed,
-    })
 }
 
 type Logger = unsafe extern "C" fn(*mut c_void, *const c_char, i32, *const c_char, *const c_char);
@@ -345,20 +290,31 @@ pub enum Standard {
     Fmi3,
 }
 
-/// A `.fmu` archive: fixed entry order and timestamps, so the same inputs give the same bytes.
-pub fn fmu_archive(model: &Described, binary: &[u8]) -> Result<Vec<u8>, String> {
-    fmu_archive_for(Standard::Fmi2, model, binary)
+/// One shipped binary inside an archive: `binaries/<folder>/<ModelIdentifier>.<extension>`.
+/// The same bytes may appear under several folders (FMI 2.0 and FMI 3.0 platform names).
+#[derive(Debug, Clone, Copy)]
+pub struct ArchiveBinary<'a> {
+    pub folder: &'a str,
+    pub extension: &'a str,
+    pub bytes: &'a [u8],
 }
 
-/// The archive of one standard: its model description and its platform folder.
+/// A `.fmu` archive: fixed entry order and timestamps, so the same inputs give the same bytes.
+/// Binaries go in the order given, between the description and the documentation.
+pub fn fmu_archive(model: &Described, binaries: &[ArchiveBinary]) -> Result<Vec<u8>, String> {
+    fmu_archive_for(Standard::Fmi2, model, binaries)
+}
+
+/// The archive of one standard: its model description (the binaries name that standard's
+/// platform folders).
 pub fn fmu_archive_for(
     standard: Standard,
     model: &Described,
-    binary: &[u8],
+    binaries: &[ArchiveBinary],
 ) -> Result<Vec<u8>, String> {
-    let (description, platform) = match standard {
-        Standard::Fmi2 => (&model.model_description, PLATFORM),
-        Standard::Fmi3 => (&model.model_description3, PLATFORM3),
+    let description = match standard {
+        Standard::Fmi2 => &model.model_description,
+        Standard::Fmi3 => &model.model_description3,
     };
     use zip::write::SimpleFileOptions;
     let mut buffer = std::io::Cursor::new(Vec::new());
@@ -368,17 +324,21 @@ pub fn fmu_archive_for(
             .compression_method(zip::CompressionMethod::Deflated)
             .last_modified_time(zip::DateTime::default())
             .unix_permissions(0o644);
-        let entries: [(String, &[u8]); 3] = [
-            ("modelDescription.xml".into(), description.as_bytes()),
-            (
-                format!("binaries/{platform}/{}.so", model.model_identifier),
-                binary,
-            ),
-            (
-                "documentation/index.html".into(),
-                model.documentation.as_bytes(),
-            ),
-        ];
+        let mut entries: Vec<(String, &[u8])> =
+            vec![("modelDescription.xml".into(), description.as_bytes())];
+        for binary in binaries {
+            entries.push((
+                format!(
+                    "binaries/{}/{}.{}",
+                    binary.folder, model.model_identifier, binary.extension
+                ),
+                binary.bytes,
+            ));
+        }
+        entries.push((
+            "documentation/index.html".into(),
+            model.documentation.as_bytes(),
+        ));
         for (name, bytes) in entries {
             zip.start_file(name, options).map_err(|e| e.to_string())?;
             zip.write_all(bytes).map_err(|e| e.to_string())?;
@@ -407,8 +367,20 @@ mod tests {
 
     #[test]
     fn archives_are_reproducible_and_laid_out_as_fmi_requires() {
-        let a = fmu_archive(&model(), b"\x7fELF binary").unwrap();
-        let b = fmu_archive(&model(), b"\x7fELF binary").unwrap();
+        let binaries = [
+            ArchiveBinary {
+                folder: "linux64",
+                extension: "so",
+                bytes: b"\x7fELF binary",
+            },
+            ArchiveBinary {
+                folder: "win64",
+                extension: "dll",
+                bytes: b"MZ binary",
+            },
+        ];
+        let a = fmu_archive(&model(), &binaries).unwrap();
+        let b = fmu_archive(&model(), &binaries).unwrap();
         assert_eq!(a, b, "same inputs, same bytes");
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
         let names: Vec<String> = (0..zip.len())
@@ -419,6 +391,7 @@ mod tests {
             [
                 "modelDescription.xml",
                 "binaries/linux64/Toy.so",
+                "binaries/win64/Toy.dll",
                 "documentation/index.html"
             ]
         );
@@ -430,7 +403,12 @@ mod tests {
 
     #[test]
     fn fmi3_archives_use_the_fmi3_platform_tuple() {
-        let a = fmu_archive_for(Standard::Fmi3, &model(), b"\x7fELF binary").unwrap();
+        let binaries = [ArchiveBinary {
+            folder: "x86_64-linux",
+            extension: "so",
+            bytes: b"\x7fELF binary",
+        }];
+        let a = fmu_archive_for(Standard::Fmi3, &model(), &binaries).unwrap();
         let mut zip = zip::ZipArchive::new(std::io::Cursor::new(a)).unwrap();
         assert!(zip.by_name("binaries/x86_64-linux/Toy.so").is_ok());
         let mut md = String::new();
