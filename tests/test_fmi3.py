@@ -62,6 +62,9 @@ def test_same_table_as_the_fmi2_description(fmu):
     deps3 = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md3.outputs}
     deps2 = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md2.outputs}
     assert deps3 == deps2
+    init3 = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md3.initialUnknowns}
+    init2 = {u.variable.name: sorted(d.name for d in u.dependencies) for u in md2.initialUnknowns}
+    assert init3 == init2
 
 
 @pytest.mark.parametrize("fmu", FMUS3, ids=IDS)

@@ -86,6 +86,21 @@ fn uuid_of(text: &str) -> String {
     )
 }
 
+/// Value references (ascending) of the Knowns an initial unknown depends on, in both
+/// standards: every parameter (causality parameter, initial exact), and for an output its
+/// feedthrough inputs (see the comment on `InitialUnknowns` in the FMI 2.0 writer).
+pub fn initial_dependencies<M: Describe>(v: &Var<M>) -> Vec<u32> {
+    M::VARIABLES
+        .iter()
+        .enumerate()
+        .filter(|(_, w)| {
+            w.causality == Causality::Parameter
+                || (v.causality == Causality::Output && v.depends_on.contains(&w.name))
+        })
+        .map(|(i, _)| i as u32)
+        .collect()
+}
+
 /// Index of a variable by name (its value reference), for models and tests.
 pub fn value_reference<M: Describe>(name: &str) -> Option<u32> {
     M::VARIABLES

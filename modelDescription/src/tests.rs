@@ -198,7 +198,9 @@ fn fmi3_description_comes_from_the_same_table() {
     // Dependencies by value reference: force (2) on v_rel (1).
     assert!(xml.contains("<Output valueReference=\"2\" dependencies=\"1\"/>"));
     assert!(xml.contains("<Output valueReference=\"3\" dependencies=\"\"/>"));
-    assert!(xml.contains("<InitialUnknown valueReference=\"2\"/>"));
+    // Initial unknowns: force depends on the parameter c (0) and its feedthrough input (1).
+    assert!(xml.contains("<InitialUnknown valueReference=\"2\" dependencies=\"0 1\"/>"), "{xml}");
+    assert!(xml.contains("<InitialUnknown valueReference=\"3\" dependencies=\"0\"/>"));
     assert!(xml.contains("<DisplayUnit name=\"kN.s/m\" factor=\"0.001\"/>"));
     assert!(xml.contains("hasEventMode=\"false\""));
     assert!(xml.contains("canSerializeFMUState=\"true\""));

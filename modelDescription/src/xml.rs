@@ -291,23 +291,12 @@ fn dependency_list<M: Describe>(v: &Var<M>) -> String {
         .join(" ")
 }
 
-/// Index list of the Knowns an initial unknown depends on: every parameter (causality
-/// parameter, initial exact), and for an output its feedthrough inputs.
+/// Index list (1-based) of the Knowns an initial unknown depends on
+/// ([`crate::initial_dependencies`]).
 fn initial_dependency_list<M: Describe>(v: &Var<M>) -> String {
-    let vars = M::VARIABLES;
-    let mut indices: Vec<usize> = vars
+    crate::initial_dependencies::<M>(v)
         .iter()
-        .enumerate()
-        .filter(|(_, w)| {
-            w.causality == Causality::Parameter
-                || (v.causality == Causality::Output && v.depends_on.contains(&w.name))
-        })
-        .map(|(i, _)| i + 1)
-        .collect();
-    indices.sort_unstable();
-    indices
-        .iter()
-        .map(|i| i.to_string())
+        .map(|vr| (vr + 1).to_string())
         .collect::<Vec<_>>()
         .join(" ")
 }

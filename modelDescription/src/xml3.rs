@@ -488,8 +488,8 @@ pub(crate) fn render<M: Describe>(token: &str) -> String {
         })
         .collect();
     // As in FMI 2.0 (section 2.4.8 of FMI 3.0): outputs with initial approx or calculated and
-    // all calculated parameters, without a dependency list (= all knowns: the values come
-    // from the parameters through the model's initialization).
+    // all calculated parameters, with the same dependencies on the Knowns of Initialization
+    // Mode (parameters, feedthrough inputs), here by value reference.
     unknowns.extend(
         vars.iter()
             .enumerate()
@@ -498,10 +498,16 @@ pub(crate) fn render<M: Describe>(token: &str) -> String {
                     && matches!(v.initial(), Some(Initial::Approx | Initial::Calculated)))
                     || v.causality == Causality::CalculatedParameter
             })
-            .map(|(vr, _)| {
+            .map(|(vr, v)| {
                 Unknown::InitialUnknown(Dependencies {
                     value_reference: vr as u32,
-                    dependencies: None,
+                    dependencies: Some(
+                        crate::initial_dependencies::<M>(v)
+                            .iter()
+                            .map(|d| d.to_string())
+                            .collect::<Vec<_>>()
+                            .join(" "),
+                    ),
                 })
             }),
     );

@@ -30,6 +30,24 @@ from fmpy.fmi3 import FMU3Slave
 from . import ssp
 
 
+def _item_value(v, value):
+    """The value of a selector set by item name ("double_bump"): FMI 3.0 declares the items
+    in the variable's EnumerationType, FMI 2.0 (an Integer, see modelDescription's Selector)
+    lists them in its description as "Items: 1 = flat; 2 = ...". Numbers pass unchanged."""
+    if not isinstance(value, str):
+        return int(value)
+    items = getattr(v.declaredType, "items", None) or []
+    for item in items:
+        if item.name == value:
+            return int(item.value)
+    _, _, listing = (v.description or "").partition("Items: ")
+    for entry in listing.split("; ") if listing else ():
+        number, _, rest = entry.partition(" = ")
+        if rest.split(" (")[0] == value:
+            return int(number)
+    raise ValueError(f"{v.name}: {value!r} is not one of its items")
+
+
 class _Slave:
     def __init__(self, component, fmu_path, unzip_root):
         self.name = component.name
@@ -66,9 +84,9 @@ class _Slave:
             if v.type in ("Real", "Float64"):
                 (self.fmu.setFloat64 if self.fmi3 else self.fmu.setReal)(vr, [float(value)])
             elif v.type in ("Integer", "Int32"):
-                (self.fmu.setInt32 if self.fmi3 else self.fmu.setInteger)(vr, [int(value)])
+                (self.fmu.setInt32 if self.fmi3 else self.fmu.setInteger)(vr, [_item_value(v, value)])
             elif v.type == "Enumeration":
-                (self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger)(vr, [int(value)])
+                (self.fmu.setInt64 if self.fmi3 else self.fmu.setInteger)(vr, [_item_value(v, value)])
             elif v.type == "Boolean":
                 self.fmu.setBoolean(vr, [bool(value)])
             else:
