@@ -68,6 +68,8 @@ pub trait Model: Describe + Clone + serde::Serialize + serde::de::DeserializeOwn
 #[macro_export]
 macro_rules! export_fmus {
     ($($model:ty),+ $(,)?) => {
+        // The shims mirror the C signatures of both standards, however many arguments.
+        #[allow(clippy::too_many_arguments)]
         const _: () = {
             use $crate::{abi, fmi2, fmi3};
             use $crate::types::*;

@@ -199,7 +199,10 @@ fn fmi3_description_comes_from_the_same_table() {
     assert!(xml.contains("<Output valueReference=\"2\" dependencies=\"1\"/>"));
     assert!(xml.contains("<Output valueReference=\"3\" dependencies=\"\"/>"));
     // Initial unknowns: force depends on the parameter c (0) and its feedthrough input (1).
-    assert!(xml.contains("<InitialUnknown valueReference=\"2\" dependencies=\"0 1\"/>"), "{xml}");
+    assert!(
+        xml.contains("<InitialUnknown valueReference=\"2\" dependencies=\"0 1\"/>"),
+        "{xml}"
+    );
     assert!(xml.contains("<InitialUnknown valueReference=\"3\" dependencies=\"0\"/>"));
     assert!(xml.contains("<DisplayUnit name=\"kN.s/m\" factor=\"0.001\"/>"));
     assert!(xml.contains("hasEventMode=\"false\""));

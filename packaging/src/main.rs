@@ -102,10 +102,8 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
             let path = b.dir.join(b.platform.library_file_name(krate));
             let slices = inspect(&path)?;
             // One binary serves both standards: it exports both function sets.
-            check_slices(&slices, &expected, |l| {
-                b.platform.is_system_library(l)
-            })
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            check_slices(&slices, &expected, |l| b.platform.is_system_library(l))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             for s in &slices {
                 eprintln!(
                     "  {krate} {} {}: {} exports, needs {}; runs on {}",
