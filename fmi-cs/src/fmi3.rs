@@ -166,6 +166,12 @@ pub unsafe fn reset(c: fmi3Instance) -> fmi3Status {
     guard(c, "fmi3Reset", |s| s.reset())
 }
 
+/// "a Float64", "an Int32": type names read in messages.
+fn with_article(type_name: &str) -> String {
+    let vowel = type_name.starts_with(['A', 'E', 'I', 'O', 'U']);
+    format!("{} {type_name}", if vowel { "an" } else { "a" })
+}
+
 fn check_counts(function: &str, n_value_references: usize, n_values: usize) -> Outcome {
     // Every variable of ours is a scalar: one value per value reference.
     if n_values != n_value_references {
@@ -208,8 +214,8 @@ fn check_types(
             Some(t) => {
                 let name = s.variable_info(r).map_or("", |v| v.name);
                 return Err(rejected(format!(
-                    "{function}: value reference {r} is '{name}', a {} variable, not {}",
-                    t.name(),
+                    "{function}: value reference {r} is '{name}', {} variable, not {}",
+                    with_article(t.name()),
                     wanted.name()
                 )));
             }
@@ -479,7 +485,7 @@ pub unsafe fn no_such_type(
             "'time', a Float64 variable".to_string()
         } else if let Some(t) = s.fmi3_type(r) {
             let name = s.variable_info(r).map_or("", |v| v.name);
-            format!("'{name}', a {} variable", t.name())
+            format!("'{name}', {} variable", with_article(t.name()))
         } else {
             return Err(rejected(format!(
                 "{function}: unknown value reference {r} (and this FMU has no {type_name} \
