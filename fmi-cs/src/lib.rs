@@ -293,8 +293,8 @@ macro_rules! export_fmus {
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status { fmi3::not_offered(c, "fmi3EvaluateDiscreteStates", fmi3::NO_EVENT_MODE) }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(c: fmi3Instance, _a: *mut fmi3Boolean, _b: *mut fmi3Boolean, _c: *mut fmi3Boolean, _d: *mut fmi3Boolean,
-                _e: *mut fmi3Boolean, _f: *mut fmi3Float64) -> fmi3Status { fmi3::not_offered(c, "fmi3UpdateDiscreteStates", fmi3::NO_EVENT_MODE) }
+            pub unsafe extern "C" fn fmi3UpdateDiscreteStates(c: fmi3Instance, _update: *mut fmi3Boolean, _stop: *mut fmi3Boolean, _nominals: *mut fmi3Boolean, _values: *mut fmi3Boolean,
+                _next_defined: *mut fmi3Boolean, _next: *mut fmi3Float64) -> fmi3Status { fmi3::not_offered(c, "fmi3UpdateDiscreteStates", fmi3::NO_EVENT_MODE) }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status { fmi3::not_offered(c, "fmi3EnterContinuousTimeMode", fmi3::NO_MODEL_EXCHANGE) }
             #[no_mangle]
