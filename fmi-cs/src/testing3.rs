@@ -768,13 +768,17 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
 
     // A model refusing its parameters puts the instance into the Error state.
     if let Some((name, value)) = &fixture.refused_by_initialize {
+        // On top of the fixture's setup, as in the FMI 2.0 suite (the refused value may be
+        // one the set-up profile uses).
         let broken = Instance::new(lib, &token::<M>());
-        assert_eq!(
-            broken.set_value::<M>(name, value),
-            fmi3OK,
-            "{}",
-            broken.log.texts()
-        );
+        for (n, v) in fixture.setup.iter().chain([(*name, value.clone())].iter()) {
+            assert_eq!(
+                broken.set_value::<M>(n, v),
+                fmi3OK,
+                "{}",
+                broken.log.texts()
+            );
+        }
         assert_eq!(broken.enter_init(0.0, None), fmi3OK);
         expect_error(&broken, broken.exit_init(), name);
         expect_error(
