@@ -219,6 +219,40 @@ fn readme_lists_every_reference_as_the_table_gives_it() {
     }
 }
 
+#[test]
+fn fmi3_description_comes_from_the_same_table() {
+    let xml = model_description3_xml::<Toy>();
+    println!("{xml}");
+    assert!(xml.contains("fmiVersion=\"3.0\""));
+    assert!(xml.contains(&format!(
+        "instantiationToken=\"{}\"",
+        instantiation_token::<Toy>()
+    )));
+    assert_ne!(instantiation_token::<Toy>(), guid::<Toy>());
+    // Same value references as FMI 2.0; `time` after the table's rows.
+    assert!(xml.contains(
+        "<Float64 name=\"time\" valueReference=\"4\" description=\"Simulation time\" \
+         causality=\"independent\" variability=\"continuous\" unit=\"s\"/>"
+    ));
+    assert!(xml.contains("<Float64 name=\"force\" valueReference=\"2\""));
+    assert!(xml.contains("<Int32 name=\"count\" valueReference=\"3\""));
+    // Dependencies by value reference: force (2) on v_rel (1).
+    assert!(xml.contains("<Output valueReference=\"2\" dependencies=\"1\"/>"));
+    assert!(xml.contains("<Output valueReference=\"3\" dependencies=\"\"/>"));
+    // Initial unknowns: force depends on the parameter c (0) and its feedthrough input (1).
+    assert!(
+        xml.contains("<InitialUnknown valueReference=\"2\" dependencies=\"0 1\"/>"),
+        "{xml}"
+    );
+    assert!(xml.contains("<InitialUnknown valueReference=\"3\" dependencies=\"0\"/>"));
+    assert!(xml.contains("<DisplayUnit name=\"kN.s/m\" factor=\"0.001\"/>"));
+    assert!(xml.contains("hasEventMode=\"false\""));
+    assert!(xml.contains("canSerializeFMUState=\"true\""));
+    assert!(!xml.contains("ModelExchange") && !xml.contains("ScheduledExecution"));
+    // The token changes with the interface, as the GUID does.
+    assert_ne!(instantiation_token::<Toy>(), instantiation_token::<Toy2>());
+}
+
 const SHAPE: Selector = Selector {
     type_name: "Shape",
     items: &[
@@ -279,4 +313,18 @@ fn a_selector_is_an_integer_with_its_items_in_range_and_description() {
         html.contains("Integer (selector)") && html.contains("0 (?)"),
         "{html}"
     );
+}
+
+#[test]
+fn fmi3_declares_selectors_as_enumerations() {
+    let xml = model_description3_xml::<Chooser>();
+    assert!(xml.contains("<EnumerationType name=\"Shape\">"), "{xml}");
+    assert!(xml.contains("<Item name=\"flat\" value=\"1\"/>"), "{xml}");
+    assert!(xml.contains("<Item name=\"bump\" value=\"2\" description=\"cosine bump\"/>"));
+    assert!(
+        xml.contains("<Enumeration name=\"shape\" valueReference=\"0\""),
+        "{xml}"
+    );
+    assert!(xml.contains("declaredType=\"Shape\""));
+    assert_eq!(Chooser::VARIABLES[0].fmi3_type(), Fmi3Type::Enumeration);
 }

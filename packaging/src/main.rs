@@ -85,6 +85,9 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     );
 
     std::fs::create_dir_all(dist).map_err(|e| format!("{}: {e}", dist.display()))?;
+    let dist3 = dist.join(FMI3_DIR);
+    std::fs::create_dir_all(&dist3).map_err(|e| format!("{}: {e}", dist3.display()))?;
+    let expected = expected_exports();
     let mut tables = String::new();
     for krate in FMU_CRATES {
         let models =
@@ -98,10 +101,9 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
         for b in &built {
             let path = b.dir.join(b.platform.library_file_name(krate));
             let slices = inspect(&path)?;
-            check_slices(&slices, fmi_cs::FMI2_CS_FUNCTIONS, |l| {
-                b.platform.is_system_library(l)
-            })
-            .map_err(|e| format!("{}: {e}", path.display()))?;
+            // One binary serves both standards: it exports both function sets.
+            check_slices(&slices, &expected, |l| b.platform.is_system_library(l))
+                .map_err(|e| format!("{}: {e}", path.display()))?;
             for s in &slices {
                 eprintln!(
                     "  {krate} {} {}: {} exports, needs {}; runs on {}",
@@ -116,6 +118,7 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
                 Runner::Native => {
                     for model in &models {
                         check_binary_accepts(&path, model)?;
+                        check_binary_accepts3(&path, model)?;
                     }
                 }
                 Runner::Wine | Runner::Qemu => {
@@ -147,10 +150,24 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
                 })
             })
             .collect();
+        // FMI 3.0 archives: every platform built, under each of its FMI 3.0 tuples (a
+        // universal macOS binary serves both x86_64-darwin and aarch64-darwin).
+        let entries3: Vec<ArchiveBinary> = binaries
+            .iter()
+            .flat_map(|(p, bytes)| {
+                p.fmi3_platforms.iter().map(|folder| ArchiveBinary {
+                    folder,
+                    extension: p.extension,
+                    bytes,
+                })
+            })
+            .collect();
         for model in &models {
-            let archive = fmu_archive(model, &entries)?;
+            let archive = fmu_archive_for(Standard::Fmi2, model, &entries)?;
             let name = format!("{}.fmu", model.model_identifier);
             std::fs::write(dist.join(&name), &archive).map_err(|e| e.to_string())?;
+            let archive3 = fmu_archive_for(Standard::Fmi3, model, &entries3)?;
+            std::fs::write(dist3.join(&name), &archive3).map_err(|e| e.to_string())?;
             tables.push_str(&format!(
                 "### {}\n\n{}\n",
                 model.model_identifier, model.variables_markdown
@@ -159,6 +176,11 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
                 "dist/{name:<28} {:>8} bytes  GUID {}",
                 archive.len(),
                 model.guid
+            );
+            println!(
+                "dist/{FMI3_DIR}/{name:<24} {:>8} bytes  instantiationToken {}",
+                archive3.len(),
+                model.instantiation_token
             );
         }
     }

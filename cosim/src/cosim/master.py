@@ -1,4 +1,7 @@
-"""A fixed-step co-simulation master on FMPy's FMI 2.0 CS API.
+"""A fixed-step co-simulation master on FMPy's FMI 2.0 and FMI 3.0 CS APIs.
+
+Each FMU is driven through the standard its modelDescription.xml declares (FMPy's FMU2Slave
+or FMU3Slave; FMI 3.0 without Event Mode), so a system may mix FMI 2.0 and FMI 3.0 FMUs.
 
 Every connection is exchanged every communication step. Components are visited in the
 order of their direct-feedthrough dependencies (from each FMU's ModelStructure), so a
@@ -22,8 +25,42 @@ import time
 import fmpy
 import numpy as np
 from fmpy.fmi2 import FMU2Slave
+from fmpy.fmi3 import FMU3Slave
 
 from . import ssp
+
+
+def _set_parameter3(fmu, v, value):
+    """Set one start value through FMPy's FMU3Slave by the variable's FMI 3.0 type."""
+    vr = [v.valueReference]
+    if v.type == "Float64":
+        fmu.setFloat64(vr, [float(value)])
+    elif v.type == "Int32":
+        fmu.setInt32(vr, [_item_value(v, value)])
+    elif v.type == "Enumeration":
+        fmu.setInt64(vr, [_item_value(v, value)])
+    elif v.type == "Boolean":
+        fmu.setBoolean(vr, [bool(value)])
+    else:
+        fmu.setString(vr, [str(value)])
+
+
+def _item_value(v, value):
+    """The value of a selector set by item name ("double_bump"): FMI 3.0 declares the items
+    in the variable's EnumerationType, FMI 2.0 (an Integer, see modelDescription's Selector)
+    lists them in its description as "Items: 1 = flat; 2 = ...". Numbers pass unchanged."""
+    if not isinstance(value, str):
+        return int(value)
+    items = getattr(v.declaredType, "items", None) or []
+    for item in items:
+        if item.name == value:
+            return int(item.value)
+    _, _, listing = (v.description or "").partition("Items: ")
+    for entry in listing.split("; ") if listing else ():
+        number, _, rest = entry.partition(" = ")
+        if rest.split(" (")[0] == value:
+            return int(number)
+    raise ValueError(f"{v.name}: {value!r} is not one of its items")
 
 
 class _Slave:
@@ -32,7 +69,9 @@ class _Slave:
         self.md = fmpy.read_model_description(str(fmu_path))
         self.vars = {v.name: v for v in self.md.modelVariables}
         unzipdir = fmpy.extract(str(fmu_path), unzipdir=str(unzip_root / component.name))
-        self.fmu = FMU2Slave(
+        self.fmi3 = self.md.fmiVersion.startswith("3.")
+        # FMPy reads FMI 3.0's instantiationToken into `guid` too.
+        self.fmu = (FMU3Slave if self.fmi3 else FMU2Slave)(
             guid=self.md.guid,
             unzipDirectory=unzipdir,
             modelIdentifier=self.md.coSimulation.modelIdentifier,
@@ -52,10 +91,18 @@ class _Slave:
 
     def instantiate(self, start, stop):
         self.fmu.instantiate()
-        self.fmu.setupExperiment(startTime=start, stopTime=stop)
+        if not self.fmi3:
+            self.fmu.setupExperiment(startTime=start, stopTime=stop)
         for name, value in self.parameters.items():
-            set_parameter(self.fmu, self.vars[name], value, f"{self.name}.{name}")
-        self.fmu.enterInitializationMode()
+            if self.fmi3:
+                _set_parameter3(self.fmu, self.vars[name], value)
+            else:
+                set_parameter(self.fmu, self.vars[name], value, f"{self.name}.{name}")
+        if self.fmi3:
+            # FMI 3.0 takes the experiment with EnterInitializationMode.
+            self.fmu.enterInitializationMode(startTime=start, stopTime=stop)
+        else:
+            self.fmu.enterInitializationMode()
         self.fmu.exitInitializationMode()
 
     def free(self):
@@ -84,15 +131,22 @@ class _RealBlock:
         self.n = len(names)
         self.vrs = (ctypes.c_uint * self.n)(*[slave.vr(n) for n in names])
         self.values = (ctypes.c_double * self.n)()
+        fmu = slave.fmu
+        # FMI 3.0's calls take nValues after the array (one value per scalar variable).
+        extra = (self.n,) if slave.fmi3 else ()
+        args = (fmu.component, self.vrs, self.n, self.values) + extra
+        getter, setter = (fmu.fmi3GetFloat64, fmu.fmi3SetFloat64) if slave.fmi3 else (fmu.fmi2GetReal, fmu.fmi2SetReal)
+        self._get = lambda: getter(*args)
+        self._set = lambda: setter(*args)
 
     def get(self):
-        self.slave.fmu.fmi2GetReal(self.slave.fmu.component, self.vrs, self.n, self.values)
+        self._get()
         return self.values
 
     def set(self, values):
         for i, x in enumerate(values):
             self.values[i] = x
-        self.slave.fmu.fmi2SetReal(self.slave.fmu.component, self.vrs, self.n, self.values)
+        self._set()
 
 
 class _DiscreteBlock:
@@ -102,12 +156,24 @@ class _DiscreteBlock:
         self.slave = slave
         self.n = len(names)
         self.vrs = (ctypes.c_uint * self.n)(*[slave.vr(n) for n in names])
-        self.values = (ctypes.c_int * self.n)()
         fmu = slave.fmu
-        self.call = fmu.fmi2GetInteger if kind == "Integer" else fmu.fmi2GetBoolean
+        if slave.fmi3:
+            # fmi3Boolean is a C bool (one byte), Int32 a C int, Enumerations are Int64.
+            ctype, call = {
+                "Int32": (ctypes.c_int32, fmu.fmi3GetInt32),
+                "Enumeration": (ctypes.c_int64, fmu.fmi3GetInt64),
+                "Boolean": (ctypes.c_bool, fmu.fmi3GetBoolean),
+            }[kind]
+            self.values = (ctype * self.n)()
+            self.args = (fmu.component, self.vrs, self.n, self.values, self.n)
+        else:
+            call = fmu.fmi2GetInteger if kind in ("Integer", "Enumeration") else fmu.fmi2GetBoolean
+            self.values = (ctypes.c_int * self.n)()
+            self.args = (fmu.component, self.vrs, self.n, self.values)
+        self.call = call
 
     def get(self):
-        self.call(self.slave.fmu.component, self.vrs, self.n, self.values)
+        self.call(*self.args)
         return self.values
 
 
@@ -122,9 +188,9 @@ def _read_blocks(slave, names):
     blocks = []
     for kind, positions in by_type.items():
         chosen = [names[k] for k in positions]
-        if kind == "Real":
+        if kind in ("Real", "Float64"):
             blocks.append((_RealBlock(slave, chosen), positions))
-        elif kind in ("Integer", "Boolean"):
+        elif kind in ("Integer", "Int32", "Enumeration", "Boolean"):
             blocks.append((_DiscreteBlock(slave, chosen, kind), positions))
         else:
             raise TypeError(f"{slave.name}.{chosen[0]}: {kind} outputs cannot be recorded")
