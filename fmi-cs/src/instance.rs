@@ -188,12 +188,32 @@ impl<M: Model> Core<M> {
     }
 }
 
-/// Relative tolerance on communication points: masters keep time in integer nanoseconds
-/// (libcosim) or accumulate floating-point steps (FMPy), and both must be accepted.
-const TIME_TOLERANCE: f64 = 1e-9;
+/// How far a `currentCommunicationPoint` may lie from the instance's time, and a step's end
+/// from `stopTime`: a few units in the last place of the larger of the two times and the
+/// step, never a fraction of the time itself.
+///
+/// Why a few ulps suffice for every master: the instance does not keep its own running
+/// sum; after each step its time is the master's point plus the master's step,
+/// `fl(t + h)`, so only the rounding of one step enters, never an accumulated drift. A
+/// master that accumulates `t += h` (FMPy, OMSimulator) computes exactly that same sum:
+/// 0 ulp apart, after 10^6 steps as after one. A master that keeps integer nanoseconds and
+/// converts each point (libcosim), or computes `t0 + k·h`, differs from `fl(t + h)` by at
+/// most the rounding of its conversion plus that of our sum, 1.5 ulp of t. Eight
+/// `f64::EPSILON` of `max(|t|, h)` is 8 to 16 ulps (the factor of 2 is where in its binade
+/// the value lies), five times the worst case; including h keeps the tolerance meaningful
+/// at t = 0. A relative 1e-9, as used before, let a point 1 s off through at t = 1e9 s;
+/// here that tolerance is 2e-6 s.
+fn time_tolerance(t: f64, h: f64) -> f64 {
+    8.0 * f64::EPSILON * t.abs().max(h.abs())
+}
 
-fn time_tolerance(t: f64) -> f64 {
-    TIME_TOLERANCE * t.abs().max(1.0)
+/// How far past `stopTime` a last step may end. A master that accumulates its clock
+/// (`t += h`, N steps) drifts from the exact sum by up to N/2 ulps of t, e.g. 5e5 ulps
+/// (6e-8 s at 1000 s) for 10^6 steps, so the stop check allows that bound, N·ε·|stop|,
+/// but never more than half a step: a step that ends half a step late was meant to.
+fn stop_tolerance(start: f64, stop: f64, h: f64) -> f64 {
+    let steps = ((stop - start) / h).max(1.0);
+    (time_tolerance(stop, h) + steps * f64::EPSILON * stop.abs()).min(0.5 * h)
 }
 
 impl<M: Model> Instance<M> {
@@ -227,7 +247,8 @@ impl<M: Model> Instance<M> {
         }
     }
 
-    /// Bring computed values up to date before they are read.
+    /// Bring computed values up to date before they are read. Whatever was recomputed is
+    /// checked for finiteness, so no value is ever handed out as NaN or inf.
     fn refresh(&mut self) -> Outcome {
         let core = &mut self.core;
         if core.needs_initialization && matches!(core.state, InitializationMode | Instantiated) {
@@ -240,6 +261,62 @@ impl<M: Model> Instance<M> {
         if core.outputs_stale {
             core.model.update_outputs();
             core.outputs_stale = false;
+            check_finite(&core.model).map_err(|e| {
+                model_failed(format!(
+                    "{e} (at t = {}, from the parameters and inputs as set)",
+                    core.time
+                ))
+            })?;
+        }
+        Ok(())
+    }
+
+    /// Can the instance adopt this restored core? Everything a serialized state carries is
+    /// checked as if it had been set through the API: the instance's own fields, every
+    /// settable variable against its declared range, every Real variable for finiteness,
+    /// and the model's own parameter checks ([`Model::check_restored`]).
+    fn check_restored(&self, core: &Core<M>) -> Outcome {
+        let bad = |why: String| rejected(format!("FMU state refused: {why}"));
+        if core.state == Error {
+            return Err(bad("it was taken in the Error state".into()));
+        }
+        if !core.time.is_finite() || !core.start_time.is_finite() {
+            return Err(bad(format!(
+                "time {} / start time {} not finite",
+                core.time, core.start_time
+            )));
+        }
+        if let Some(stop) = core.stop_time {
+            if !stop.is_finite() || stop < core.start_time {
+                return Err(bad(format!(
+                    "stop time {stop} before start time {}",
+                    core.start_time
+                )));
+            }
+        }
+        for v in M::VARIABLES {
+            let value = match v.access {
+                Access::Real(get, _) => get(&core.model),
+                Access::Integer(get, _) => get(&core.model) as f64,
+                _ => continue,
+            };
+            if v.access.var_type() == model_description::VarType::Real && !value.is_finite() {
+                return Err(bad(format!("'{}' = {value} is not finite", v.name)));
+            }
+            if matches!(v.causality, Causality::Parameter | Causality::Input) {
+                self.check_range("FMU state", v, value)
+                    .map_err(|f| bad(f.message))?;
+            }
+        }
+        // Parameters set during initialization mode but not yet used are checked when
+        // initialization ends, exactly as without a state round trip.
+        let pending =
+            core.needs_initialization && matches!(core.state, Instantiated | InitializationMode);
+        if !pending {
+            core.model
+                .check_restored(core.start_time)
+                .map_err(|e| bad(format!("the model refuses it: {e}")))?;
+            core.model.check_finite().map_err(bad)?;
         }
         Ok(())
     }
@@ -345,6 +422,28 @@ impl<M: Model> Instance<M> {
     }
 }
 
+/// Every Real the model computes (outputs, locals, calculated parameters) and its hidden
+/// state must be finite; the error names the first that is not. Inputs and parameters
+/// need no look: the setters only let finite values in. About 1 ns per variable.
+fn check_finite<M: Model>(model: &M) -> Result<(), String> {
+    for v in M::VARIABLES {
+        if matches!(v.causality, Causality::Parameter | Causality::Input) {
+            continue;
+        }
+        if let Access::Real(get, _) = v.access {
+            let x = get(model);
+            if !x.is_finite() {
+                return Err(format!(
+                    "'{}' = {x} is not finite: the model cannot follow these parameters and \
+                     inputs (the instance is unusable until fmi2Reset or fmi2SetFMUstate)",
+                    v.name
+                ));
+            }
+        }
+    }
+    model.check_finite()
+}
+
 fn real_getter<M>(v: &model_description::Var<M>) -> fn(&M) -> f64 {
     match v.access {
         Access::Real(get, _) => get,
@@ -429,7 +528,7 @@ impl<M: Model> Slave for Instance<M> {
                 "fmi2DoStep: communicationStepSize must be finite and > 0, got {h}"
             )));
         }
-        if !t.is_finite() || (t - self.core.time).abs() > time_tolerance(self.core.time) {
+        if !t.is_finite() || (t - self.core.time).abs() > time_tolerance(self.core.time, h) {
             return Err(rejected(format!(
                 "fmi2DoStep: currentCommunicationPoint {t} does not match the instance's time {} \
                  (FMI 2.0 CS steps must be contiguous; roll back with fmi2SetFMUstate)",
@@ -437,7 +536,7 @@ impl<M: Model> Slave for Instance<M> {
             )));
         }
         if let Some(stop) = self.core.stop_time {
-            if t + h > stop + time_tolerance(stop) {
+            if t + h > stop + stop_tolerance(self.core.start_time, stop, h) {
                 return Err(rejected(format!(
                     "fmi2DoStep: step from {t} by {h} goes past stopTime {stop}"
                 )));
@@ -445,11 +544,16 @@ impl<M: Model> Slave for Instance<M> {
         }
         self.core
             .model
+            .check_step(h)
+            .map_err(|e| rejected(format!("fmi2DoStep: {e}")))?;
+        self.core
+            .model
             .do_step(t, h)
             .map_err(|e| model_failed(format!("fmi2DoStep at t = {t}: {e}")))?;
         self.core.time = t + h;
         self.core.outputs_stale = false;
-        Ok(())
+        check_finite(&self.core.model)
+            .map_err(|e| model_failed(format!("fmi2DoStep from t = {t} by h = {h}: {e}")))
     }
 
     fn time(&self) -> f64 {
@@ -580,6 +684,7 @@ impl<M: Model> Slave for Instance<M> {
 
     fn set_fmu_state(&mut self, source: fmi2FMUstate) -> Outcome {
         let snapshot: &Snapshot<M> = state::borrow(source)?;
+        self.check_restored(&snapshot.core)?;
         self.core = snapshot.core.clone();
         Ok(())
     }
@@ -595,6 +700,7 @@ impl<M: Model> Slave for Instance<M> {
 
     fn deserialize_fmu_state(&mut self, bytes: &[u8], target: *mut fmi2FMUstate) -> Outcome {
         let core: Core<M> = state::deserialize(&self.guid, bytes)?;
+        self.check_restored(&core)?;
         state::store(target, &core)
     }
 }

@@ -46,10 +46,57 @@ pub trait Model: Describe + Clone + serde::Serialize + serde::de::DeserializeOwn
     /// that keeps state derived from its outputs recomputes what it needs here.
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String>;
 
+    /// Can the model take a step of `h` with a bounded amount of work? Called before
+    /// [`Model::do_step`]; a refusal is a bad argument (fmi2Error, the instance stays as it
+    /// was and may step again with a shorter `h`), so the message says which step works.
+    fn check_step(&self, h: f64) -> Result<(), String> {
+        let _ = h;
+        Ok(())
+    }
+
     /// Recompute outputs that depend directly on inputs (those declared with
     /// `depends_on`), after the master set new inputs between steps. Models without direct
     /// feedthrough keep the default.
     fn update_outputs(&mut self) {}
+
+    /// Internal state the variable table does not show (integrator states, filter
+    /// memories) that must be finite after every step. The layer already checks every Real
+    /// output, local and calculated parameter after each step and at the end of
+    /// initialization; a model whose integrated state is not all visible names the first
+    /// non-finite quantity here. Runs after every step, so it must be cheap.
+    fn check_finite(&self) -> Result<(), String> {
+        Ok(())
+    }
+
+    /// Check a model restored from an FMU state (`fmi2SetFMUstate`,
+    /// `fmi2DeSerializeFMUstate`) before the instance adopts it: a serialized state is
+    /// bytes from outside, and a valid checksum only proves that it was not damaged in
+    /// transit, not that a model of ours wrote it. The layer has already checked the
+    /// declared ranges and the finiteness of every Real variable; the default reruns the
+    /// parameter checks of [`Model::initialize`] on a copy and requires the calculated
+    /// parameters to be what those parameters give. A model that keeps structure derived
+    /// from its parameters (a built mechanism, ring-buffer indices) also checks that here.
+    fn check_restored(&self, start_time: f64) -> Result<(), String> {
+        let mut rebuilt = self.clone();
+        rebuilt.initialize(start_time)?;
+        for v in Self::VARIABLES {
+            if v.causality != model_description::Causality::CalculatedParameter {
+                continue;
+            }
+            if let model_description::Access::Real(get, _) = v.access {
+                if get(&rebuilt).to_bits() != get(self).to_bits() {
+                    return Err(format!(
+                        "calculated parameter '{}' = {} does not follow from the parameters \
+                         (they give {})",
+                        v.name,
+                        get(self),
+                        get(&rebuilt)
+                    ));
+                }
+            }
+        }
+        Ok(())
+    }
 }
 
 /// Write the exported `fmi2*` functions of a library carrying the given models.

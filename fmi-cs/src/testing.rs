@@ -726,12 +726,31 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
         t += 0.1;
     }
     assert_eq!(inst.step(1.0, 0.25), fmi2OK, "{}", inst.log.texts());
-    assert_eq!(
-        inst.step(1.25 + 1e-12, 1e-4),
-        fmi2OK,
-        "{}",
-        inst.log.texts()
-    );
+    // A few ulps off (an integer-nanosecond clock converted to seconds) is accepted ...
+    let t = 1.25 + 3.0 * f64::EPSILON;
+    assert_eq!(inst.step(t, 1e-4), fmi2OK, "{}", inst.log.texts());
+    // ... a microsecond off is not, nor is 1 s off at t = 1e9 s (a relative tolerance of
+    // 1e-9 accepted both).
+    expect_error(&inst, inst.step(t + 1e-4 + 1e-6, 1e-4), "does not match");
+    let late = Instance::new(lib, &model_description::guid::<M>());
+    for (name, value) in &fixture.setup {
+        set_value::<M>(&late, name, value);
+    }
+    assert_eq!(late.setup(1e9, None), fmi2OK);
+    assert_eq!(late.enter_init(), fmi2OK);
+    assert_eq!(late.exit_init(), fmi2OK, "{}", late.log.texts());
+    expect_error(&late, late.step(1e9 + 1.0, 1.0), "does not match");
+    // Points from a master accumulating t += h and from one computing t = k*h, taken in
+    // turn, both stay within the tolerance (h = 1/3 us is not representable exactly).
+    let acc = ready::<M>(lib, fixture);
+    let h = 1e-6 / 3.0;
+    let mut t_acc = 0.0;
+    for k in 0..2000u32 {
+        let t_mul = k as f64 * h;
+        let t = if k % 2 == 0 { t_acc } else { t_mul };
+        assert_eq!(acc.step(t, h), fmi2OK, "step {k}: {}", acc.log.texts());
+        t_acc = t + h;
+    }
 
     // A stop time is enforced.
     let inst = Instance::new(lib, &model_description::guid::<M>());

@@ -109,7 +109,7 @@ macro_rules! plant_model {
             pub fn init(&mut self, start_time: f64) -> Result<(), String> {
                 let b = self.p.build()?;
                 self.plant
-                    .configure(start_time, b.mech, &b.corners, &b.points)
+                    .configure(start_time, b.mech, &b.corners, &b.points, b.inertia)
             }
         }
 
@@ -117,8 +117,36 @@ macro_rules! plant_model {
             fn initialize(&mut self, start_time: f64) -> Result<(), String> {
                 self.init(start_time)
             }
+            fn check_step(&self, h: f64) -> Result<(), String> {
+                self.plant.check_step(h)
+            }
             fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
                 self.plant.step(t, h);
+                Ok(())
+            }
+            fn check_finite(&self) -> Result<(), String> {
+                self.plant.check_finite()
+            }
+            fn check_restored(&self, start_time: f64) -> Result<(), String> {
+                // The mechanism, corners and measuring points are built from the
+                // parameters: a restored plant must carry exactly what they build.
+                let mut rebuilt = self.clone();
+                rebuilt.init(start_time)?;
+                let structure = |m: &Self| {
+                    let p = &m.plant;
+                    (
+                        p.mech.clone(),
+                        p.corners,
+                        p.nc,
+                        p.points,
+                        p.np,
+                        p.f_nat,
+                        p.dt_stable.to_bits(),
+                    )
+                };
+                if structure(&rebuilt) != structure(self) {
+                    return Err("its built mechanism does not match its parameters".into());
+                }
                 Ok(())
             }
         }

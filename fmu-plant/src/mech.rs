@@ -84,7 +84,7 @@ impl Point {
 }
 
 /// A spring–damper (with optional friction, external force and unilateral contact).
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Element {
     pub upper: Point,
     pub lower: Point,
@@ -126,7 +126,7 @@ pub struct Inputs {
 }
 
 /// The assembled mechanical system of one vehicle.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Mech {
     pub n: usize,
     pub ne: usize,
@@ -393,12 +393,68 @@ impl Mech {
             }
         }
         let mut ev = jacobi_eigenvalues(&mut a, n);
-        ev[..n].sort_by(|x, y| x.partial_cmp(y).unwrap());
+        ev[..n].sort_by(f64::total_cmp);
         let mut f = [0.0; NMAX];
         for i in 0..n {
             f[i] = ev[i].max(0.0).sqrt() / (2.0 * std::f64::consts::PI);
         }
         f
+    }
+
+    /// The stiffest damping matrix the motion can see: the larger of bound and rebound
+    /// damping plus the friction's slope at v = 0, `F_r/v_eps`.
+    pub fn damping_bound(&self) -> [[f64; NMAX]; NMAX] {
+        self.assemble(|e| e.c_bound.max(e.c_rebound) + e.friction / self.v_eps)
+    }
+
+    /// A bound on the magnitude of every eigenvalue of the linearized motion
+    /// `M q̈ + C q̇ + K q = 0` [1/s], and the DOF that dominates it.
+    ///
+    /// For a mode with Rayleigh quotients `m, c, k` of M, C, K, `λ = (−c ± √(c² − 4mk))/2m`:
+    /// an oscillating mode has `|λ| = √(k/m) ≤ ω_max` (highest undamped natural frequency),
+    /// an overdamped one `|λ| < c/m ≤ ρ_C` (largest eigenvalue of `M^-½ C M^-½`). So
+    /// `|λ| ≤ max(ω_max, ρ_C)`. C takes the larger of bound and rebound damping and the
+    /// smoothed friction's slope `F_r/v_eps` (its stiffest point, at v = 0). Returns
+    /// `(bound, dof, damping_dominated)`; the DOF is the one whose own diagonal rate
+    /// `max(√(K_ii/m_i), C_ii/m_i)` is largest (the mass to change to slow that motion).
+    pub fn rate_bound(&self) -> (f64, usize, bool) {
+        let n = self.n;
+        let k = self.stiffness();
+        let c = self.damping_bound();
+        let mut a = [[0.0; NMAX]; NMAX];
+        for i in 0..n {
+            for j in 0..n {
+                a[i][j] = c[i][j] / (self.mass[i] * self.mass[j]).sqrt();
+            }
+        }
+        // A NaN (from an overflowing product) counts as infinitely fast: f64::max would
+        // drop it.
+        let worst = |m: f64, x: f64| {
+            if x.is_nan() || m.is_nan() {
+                f64::INFINITY
+            } else {
+                m.max(x)
+            }
+        };
+        let rho_c = jacobi_eigenvalues(&mut a, n)[..n]
+            .iter()
+            .fold(0.0_f64, |m, x| worst(m, x.abs()));
+        let omega_max = 2.0
+            * std::f64::consts::PI
+            * self.natural_frequencies()[..n]
+                .iter()
+                .fold(0.0_f64, |m, x| worst(m, *x));
+        let (mut dof, mut fastest, mut damped) = (0, -1.0, false);
+        for i in 0..n {
+            let (wk, wc) = ((k[i][i] / self.mass[i]).sqrt(), c[i][i] / self.mass[i]);
+            let w = worst(wk, wc);
+            if w > fastest {
+                (dof, fastest, damped) = (i, w, wc > wk);
+            }
+        }
+        // The diagonal rates are Rayleigh quotients, so never above the bound; they only
+        // matter when the eigenvalues could not be computed.
+        (worst(worst(omega_max, rho_c), fastest), dof, damped)
     }
 
     /// Complex frequency response of the DOFs to a unit sinusoidal height of road input
@@ -461,8 +517,11 @@ pub fn solve<const M: usize>(
         .map(|(i, j)| a[i][j].abs())
         .fold(0.0, f64::max);
     for col in 0..n {
-        let p = (col..n).max_by(|&i, &j| a[i][col].abs().partial_cmp(&a[j][col].abs()).unwrap())?;
-        if a[p][col].abs() <= 1e-13 * scale {
+        // total_cmp: a NaN entry (from parameters that overflow) must not panic here; it
+        // fails the pivot test below instead.
+        let p = (col..n).max_by(|&i, &j| a[i][col].abs().total_cmp(&a[j][col].abs()))?;
+        let pivot = a[p][col].abs();
+        if pivot.is_nan() || pivot <= 1e-13 * scale || !scale.is_finite() {
             return None;
         }
         a.swap(col, p);

@@ -11,8 +11,23 @@ pub const CMAX: usize = 4;
 /// rear; seat: seat, upper, lower).
 pub const PMAX: usize = 3;
 
+/// Most RK4 sub-steps one communication step may take: the bound on the work of a
+/// `fmi2DoStep` (about 0.2 ms to 1 ms of CPU time at this count).
+pub const MAX_SUBSTEPS: usize = 10_000;
+/// The communication step the plants are built for (the reference systems' 1 ms): an
+/// instance whose stiffest motion needs more than [`MAX_SUBSTEPS`] sub-steps in it is
+/// refused at initialization. Shorter sub-steps than this are never needed.
+pub const DESIGN_STEP: f64 = 1e-3;
+/// Smallest sub-step, `DESIGN_STEP / MAX_SUBSTEPS` (also the lower bound of `dt_max`).
+pub const DT_MIN: f64 = DESIGN_STEP / MAX_SUBSTEPS as f64;
+/// `|λ|·h_sub` of the fastest motion, at most. Classical RK4 is stable up to 2.8 on the
+/// imaginary and 2.79 on the negative real axis; at 0.25 its amplitude error per sub-step
+/// is below 3e-6 and its phase error 8e-6 rad, so the sub-step is chosen for accuracy with
+/// a tenfold stability margin.
+pub const RK4_RATE_STEP: f64 = 0.25;
+
 /// Which elements make up a corner.
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct CornerMap {
     /// The suspension element (upper point = body corner, lower point = wheel or floor).
     pub susp: u8,
@@ -74,6 +89,9 @@ pub struct Plant {
     pub energy_stored: f64,
     /// Undamped natural frequencies of the linear model [Hz], ascending.
     pub f_nat: [f64; NMAX],
+    /// Longest RK4 sub-step the stiffest motion allows, `RK4_RATE_STEP / |λ|max` [s]
+    /// (`dt_max` caps it further).
+    pub dt_stable: f64,
     /// Time at the start of the current/last communication step.
     pub t: f64,
     // ---- online metrics (updated after every RK4 sub-step) ----
@@ -101,6 +119,7 @@ impl Default for Plant {
             lift_off_count: 0,
             energy_stored: 0.0,
             f_nat: [0.0; NMAX],
+            dt_stable: f64::INFINITY,
             t: 0.0,
             wk: Default::default(),
             tyre_metrics: Default::default(),
@@ -117,13 +136,22 @@ impl Plant {
         mut mech: Mech,
         corners: &[CornerMap],
         points: &[Point],
+        inertia: &[&str],
     ) -> Result<(), String> {
         crate::vehicles::positive("dt_max", self.dt_max)?;
         crate::vehicles::positive("v_eps", self.v_eps)?;
+        if self.dt_max < DT_MIN {
+            return Err(format!(
+                "parameter 'dt_max' = {:e} s: sub-steps shorter than {DT_MIN:e} s are never \
+                 needed and would cost more than {MAX_SUBSTEPS} per {DESIGN_STEP} s step",
+                self.dt_max
+            ));
+        }
         mech.lift_off = self.lift_off;
         mech.v_eps = self.v_eps;
         mech.solve_static()?;
         self.f_nat = mech.natural_frequencies();
+        self.dt_stable = stable_substep(&mech, inertia)?;
         self.mech = mech;
         self.nc = corners.len();
         self.corners[..corners.len()].copy_from_slice(corners);
@@ -149,9 +177,38 @@ impl Plant {
         Ok(())
     }
 
-    /// Sub-steps for a communication step `h`.
+    /// Sub-steps for a communication step `h`: as many as `dt_max` asks for, or as the
+    /// stiffest motion needs if that is more (then `dt_max` is only a cap). For the
+    /// default parameters `dt_stable` is far above `dt_max`, so the count is
+    /// `ceil(h/dt_max)` as it always was.
     pub fn substeps(&self, h: f64) -> usize {
-        ((h / self.dt_max) * (1.0 - 1e-12)).ceil().max(1.0) as usize
+        let by = |dt: f64| ((h / dt) * (1.0 - 1e-12)).ceil();
+        by(self.dt_max)
+            .max(by(self.dt_stable))
+            .clamp(1.0, usize::MAX as f64) as usize
+    }
+
+    /// Refuse a communication step that would take more than [`MAX_SUBSTEPS`] sub-steps
+    /// (a hang for the master), saying which step would work.
+    pub fn check_step(&self, h: f64) -> Result<(), String> {
+        let n = self.substeps(h);
+        if n <= MAX_SUBSTEPS {
+            return Ok(());
+        }
+        let dt = self.dt_max.min(self.dt_stable);
+        Err(format!(
+            "communicationStepSize {h} s would need {n} RK4 sub-steps of {dt:.3e} s \
+             (dt_max = {:e} s, stiffest motion {:.3e} s); at most {MAX_SUBSTEPS} are taken per \
+             step: use steps of at most {:.6e} s{}",
+            self.dt_max,
+            self.dt_stable,
+            dt * MAX_SUBSTEPS as f64,
+            if self.dt_max < self.dt_stable {
+                " or a larger dt_max"
+            } else {
+                ""
+            }
+        ))
     }
 
     /// Advance from `t` by `h` with the inputs held. No allocation. The metrics and the
@@ -265,6 +322,17 @@ impl Plant {
         self.energy_stored = self.mech.stored_energy(&self.y, &self.inp, tau);
     }
 
+    /// The integrated state must stay finite (the layer checks the outputs).
+    pub fn check_finite(&self) -> Result<(), String> {
+        match self.y.iter().position(|x| !x.is_finite()) {
+            None => Ok(()),
+            Some(i) => Err(format!(
+                "integrator state {i} = {} is not finite",
+                self.y[i]
+            )),
+        }
+    }
+
     /// Work done on the vehicle by the road (or floor) since the start [J].
     pub fn road_work(&self) -> f64 {
         self.y[2 * NMAX]
@@ -277,4 +345,37 @@ impl Plant {
     pub fn dissipated(&self) -> f64 {
         self.y[2 * NMAX + 2]
     }
+}
+
+/// The sub-step the stiffest motion of `mech` allows, or why the instance is refused: its
+/// fastest motion would need sub-steps below [`DT_MIN`]. The message names the mass of the
+/// DOF that moves fastest and the value that would be accepted (about: the mode involves
+/// other DOFs too).
+fn stable_substep(mech: &Mech, inertia: &[&str]) -> Result<f64, String> {
+    let (rate, dof, damped) = mech.rate_bound();
+    let dt = RK4_RATE_STEP / rate;
+    if dt >= DT_MIN {
+        return Ok(dt);
+    }
+    let limit = RK4_RATE_STEP / DT_MIN;
+    let name = inertia.get(dof).copied().unwrap_or("a mass");
+    let m = mech.mass[dof];
+    // The mass at which this DOF alone would move at the limit rate: sqrt(K_ii/m) or
+    // C_ii/m equal to it.
+    let needed = if damped {
+        mech.damping_bound()[dof][dof] / limit
+    } else {
+        mech.stiffness()[dof][dof] / (limit * limit)
+    };
+    Err(format!(
+        "parameter '{name}' = {m:e}: the fastest motion of this vehicle, dominated by '{name}', \
+         has a rate of {rate:.3e} 1/s ({what}); explicit RK4 follows at most {limit:.3e} 1/s \
+         within {MAX_SUBSTEPS} sub-steps per {DESIGN_STEP} s step. Increase '{name}' to about \
+         {needed:.3e} or more, or lower the {what} acting on it",
+        what = if damped {
+            "damping or friction F_r/v_eps"
+        } else {
+            "stiffness"
+        }
+    ))
 }

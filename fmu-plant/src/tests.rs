@@ -499,6 +499,9 @@ fn rk4_converges_with_order_four() {
         q.plant.lift_off = false;
         let h = 0.02;
         q.plant.dt_max = h / nsub as f64;
+        // The integrator's own order, with the sub-step the stiffest motion would ask for
+        // (shorter than h/2 here) switched off.
+        q.plant.dt_stable = f64::INFINITY;
         for k in 0..50 {
             let t = k as f64 * h;
             q.plant.inp.z_road[0] = 0.02 * (TWO_PI * 2.0 * t).sin();
@@ -716,4 +719,127 @@ fn suspension_friction_stiffens_small_motions() {
         "half car front deflection amplitude: no friction {free:.3e} m, F_r = 300 N {stuck:.3e} m"
     );
     assert!(stuck < 0.2 * free);
+}
+
+/// Issue 10: the sub-step follows the stiffest motion, but for every default parameter set
+/// `dt_max` still decides it (the reference numbers depend on that).
+#[test]
+fn default_substeps_are_set_by_dt_max() {
+    fn check<M: Model + Default>(name: &str, plant: impl Fn(&M) -> &Plant) {
+        let m = M::default();
+        let p = plant(&m);
+        println!(
+            "{name}: stiffest-motion sub-step {:.3e} s, dt_max {:.0e} s",
+            p.dt_stable, p.dt_max
+        );
+        assert!(p.dt_stable > p.dt_max, "{name}");
+        for h in [1e-4, 1e-3, 2.5e-3, 0.1, 1.0] {
+            assert_eq!(
+                p.substeps(h),
+                ((h / p.dt_max) * (1.0 - 1e-12)).ceil() as usize
+            );
+        }
+    }
+    check::<QuarterCar>("QuarterCar", |m| &m.plant);
+    check::<HalfCar>("HalfCar", |m| &m.plant);
+    check::<Motorcycle>("Motorcycle", |m| &m.plant);
+    check::<FullCar>("FullCar", |m| &m.plant);
+    check::<HalfTruck>("HalfTruck", |m| &m.plant);
+    check::<Seat>("Seat", |m| &m.plant);
+}
+
+/// Issue 10: a stiff tyre on a light wheel is followed with shorter sub-steps (finite and
+/// right), and one the integrator cannot follow is refused naming the mass.
+#[test]
+fn stiff_parameters_get_short_substeps_or_are_refused() {
+    // k_s = 1e12 N/m went NaN after 4 steps with ceil(h/dt_max) sub-steps.
+    let mut q = QuarterCar::default();
+    q.p.axle.k_t = 1e8;
+    q.p.axle.m_u = 1.0;
+    // 1 % tyre damping, so the 1.6 kHz wheel hop decays instead of piling up phase error.
+    q.p.axle.c_t = 200.0;
+    // Linear tyre: with lift-off a 1 cm road step makes this 1 kg wheel bounce
+    // chaotically, and two sub-step sizes would part ways for that reason alone.
+    q.plant.lift_off = false;
+    q.init(0.0).unwrap();
+    assert!(q.plant.dt_stable < q.plant.dt_max);
+    let mut fine = q.clone();
+    fine.plant.dt_stable /= 4.0;
+    for m in [&mut q, &mut fine] {
+        m.plant.inp.z_road[0] = 0.01;
+        for k in 0..1000 {
+            m.plant.step(k as f64 * 1e-3, 1e-3);
+        }
+    }
+    assert!(q.plant.y.iter().all(|x| x.is_finite()));
+    let (a, b) = (q.plant.out[0].deflection, fine.plant.out[0].deflection);
+    assert!((a - b).abs() < 1e-6 * b.abs().max(1e-3), "{a} vs {b}");
+
+    // k_s = 1e12 N/m (went NaN after 4 steps): 420 sub-steps per 1 ms step, finite.
+    let mut q = QuarterCar::default();
+    q.p.axle.k_s = 1e12;
+    q.init(0.0).unwrap();
+    q.plant.inp.z_road[0] = 0.01;
+    for k in 0..100 {
+        q.plant.step(k as f64 * 1e-3, 1e-3);
+    }
+    println!("k_s = 1e12: {} sub-steps per ms", q.plant.substeps(1e-3));
+    assert!(q.plant.y.iter().all(|x| x.is_finite()));
+    // FullCar front.m_u = 4e-5 kg (NaN after 47 steps): followed, finite.
+    let mut f = FullCar::default();
+    f.p.front.m_u = 4e-5;
+    f.init(0.0).unwrap();
+    f.plant.inp.z_road = [0.01; 4];
+    for k in 0..100 {
+        f.plant.step(k as f64 * 1e-3, 1e-3);
+    }
+    assert!(f.plant.y.iter().all(|x| x.is_finite()));
+    for (m_u, k_s) in [(1e-300, 6120.0), (89.9, 1e16)] {
+        let mut q = QuarterCar::default();
+        q.p.axle.m_u = m_u;
+        q.p.axle.k_s = k_s;
+        let e = q.init(0.0).unwrap_err();
+        println!("m_u = {m_u:e}, k_s = {k_s:e}: {e}");
+        assert!(e.contains("'m_u'") || e.contains("'m_s'"), "{e}");
+    }
+    // dt_max = 0.1 at h = 0.1: the sub-step is shortened to what the tyre mode needs
+    // (was: 52 m of deflection at t = 10 s).
+    let mut q = QuarterCar::default();
+    q.plant.dt_max = 0.1;
+    q.init(0.0).unwrap();
+    let mut r = QuarterCar::default();
+    q.plant.inp.z_road[0] = 0.01;
+    r.plant.inp.z_road[0] = 0.01;
+    for k in 0..100 {
+        q.plant.step(k as f64 * 0.1, 0.1);
+        for j in 0..100 {
+            r.plant.step(k as f64 * 0.1 + j as f64 * 1e-3, 1e-3);
+        }
+    }
+    let (a, b) = (q.plant.out[0].deflection, r.plant.out[0].deflection);
+    println!("dt_max = 0.1, h = 0.1: deflection {a:e} m vs {b:e} m at h = 1 ms");
+    assert!((a - b).abs() < 0.02 * b.abs(), "{a} vs {b}");
+    // dt_max below what is ever needed is refused; a step needing more than 10 000
+    // sub-steps is refused before any work.
+    let mut q = QuarterCar::default();
+    q.plant.dt_max = 1e-9;
+    assert!(q.init(0.0).unwrap_err().contains("dt_max"));
+    let q = QuarterCar::default();
+    assert!(q.check_step(1.0).is_ok());
+    let e = q.check_step(1e6).unwrap_err();
+    assert!(e.contains("at most 1.000000e0 s"), "{e}");
+}
+
+/// Issue 10: NaN from overflowing parameters never panics inside the linear solve.
+#[test]
+fn overflowing_parameters_are_refused_not_panicking() {
+    let mut t = HalfTruck::default();
+    t.p.l6 = 1e308;
+    println!("l6 = 1e308: {:?}", t.init(0.0));
+    let mut f = FullCar::default();
+    f.p.track_f = 1e308;
+    println!("track_f = 1e308: {:?}", f.init(0.0));
+    let mut f = FullCar::default();
+    f.p.front.m_u = 5e-324;
+    assert!(f.init(0.0).unwrap_err().contains("front.m_u"));
 }

@@ -97,6 +97,9 @@ pub struct Built {
     pub mech: Mech,
     pub corners: Vec<CornerMap>,
     pub points: Vec<Point>,
+    /// The parameter that carries the inertia of each DOF, to name it when the motion of
+    /// that DOF is too fast for the integrator.
+    pub inertia: &'static [&'static str],
 }
 
 // ------------------------------------------------------------------------------------------
@@ -165,6 +168,7 @@ impl QuarterCarParams {
                 tyre: Some(t as u8),
             }],
             points: vec![Point::dof(0)],
+            inertia: &["m_s", "m_u"],
         })
     }
 }
@@ -295,6 +299,7 @@ impl PitchPlaneParams {
                 },
             ],
             points: vec![Point::dof(0), front_body, rear_body],
+            inertia: &["m", "I_pitch", "front.m_u", "rear.m_u"],
         })
     }
 }
@@ -409,6 +414,15 @@ impl FullCarParams {
             mech: m,
             corners,
             points: vec![Point::dof(0)],
+            inertia: &[
+                "m",
+                "I_pitch",
+                "I_roll",
+                "front.m_u",
+                "front.m_u",
+                "rear.m_u",
+                "rear.m_u",
+            ],
         })
     }
 }
@@ -557,6 +571,15 @@ impl HalfTruckParams {
             mech: m,
             corners: vec![c(ss, ts), c(sd, td), c(st, tt)],
             points: vec![Point::dof(0), Point::dof(2)],
+            inertia: &[
+                "m_c",
+                "J_c",
+                "m_t",
+                "J_t",
+                "steer.m_u",
+                "drive.m_u",
+                "trailer.m_u",
+            ],
         })
     }
 }
@@ -657,6 +680,7 @@ impl SeatParams {
                 tyre: None,
             }],
             points: vec![Point::dof(1), Point::dof(2)],
+            inertia: &["m1", "m2", "m3"],
         })
     }
 }
