@@ -39,6 +39,19 @@ fmi_cs::export_fmus!(
     MRDamperSpencer
 );
 
+/// Largest suspension velocity the damper FMUs accept [m/s] (the declared range of
+/// `v_rel`): a pothole hit at motorway speed stays below 5 m/s; beyond this no damper
+/// model of ours is meant to be used, and the stiff MR models are checked up to it.
+pub const V_REL_MAX: f64 = 10.0;
+/// Largest suspension deflection from static equilibrium [m] (declared range of
+/// `deflection`): a truck's suspension travel is well under half a metre.
+pub const DEFLECTION_MAX: f64 = 1.0;
+/// Largest force demand [N] (declared range of `force_demand`): ten times the force of
+/// the largest device of the set.
+pub const FORCE_DEMAND_MAX: f64 = 1e6;
+/// The communication step the devices are built for (the reference systems' 1 ms).
+pub const DESIGN_STEP: f64 = 1e-3;
+
 /// Relative tolerance used to decide whether a demand was met.
 pub(crate) fn force_tolerance(target: f64) -> f64 {
     1e-2 * target.abs() + 1.0

@@ -32,6 +32,7 @@
 
 use crate::actuator::{Actuator, Segment};
 use crate::{finite, force_tolerance, rk4};
+use crate::{DEFLECTION_MAX, DESIGN_STEP, V_REL_MAX};
 use fmi_cs::{Describe, Model, Var};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -74,9 +75,9 @@ fn check_bouc_wen(a: f64, beta: f64, gamma: f64, n: f64) -> Result<(), String> {
         ));
     }
     // γ >= |β| makes the hysteresis loops dissipative and bounded (β + γ > 0).
-    if gamma < beta.abs() || gamma <= 0.0 {
+    if gamma < beta.abs() || gamma <= 0.0 || gamma + beta <= 0.0 {
         return Err(format!(
-            "parameter 'gamma' = {gamma}: must be > 0 and >= |beta| = {} for dissipative, bounded hysteresis",
+            "parameter 'gamma' = {gamma}: must be > 0, >= |beta| = {} and > -beta for dissipative, bounded hysteresis",
             beta.abs()
         ));
     }
@@ -100,6 +101,9 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
     fn rates(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> MrState;
     /// Bound on the magnitude of the Jacobian eigenvalues, for the sub-step size.
     fn stiffness(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64;
+    /// `γ + |β|` and the Bouc–Wen exponent `n`, for messages (the stiffness grows as
+    /// `(γ + |β|)^(1/n)` at a given velocity).
+    fn hysteresis_rate(&self) -> (f64, f64);
 }
 
 /// The Bouc–Wen MR damper of seed 001 (eqs. 7.6–7.8), after Lau and Liao (2005):
@@ -213,6 +217,10 @@ impl MrPhysics for BoucWen {
             .abs()
             .max(z_ultimate(self.a, self.beta, self.gamma, self.n));
         self.n * (self.gamma + self.beta.abs()) * abs_pow(z, self.n - 1.0) * v.abs()
+    }
+
+    fn hysteresis_rate(&self) -> (f64, f64) {
+        (self.gamma + self.beta.abs(), self.n)
     }
 }
 
@@ -355,12 +363,19 @@ impl MrPhysics for Spencer {
         (self.a * alpha + self.k0) / damping
             + self.n * (self.gamma + self.beta.abs()) * abs_pow(z, self.n - 1.0) * (v.abs() + ydot)
     }
+
+    fn hysteresis_rate(&self) -> (f64, f64) {
+        (self.gamma + self.beta.abs(), self.n)
+    }
 }
 
 /// RK4 stages per unit of `stiffness × step`: 0.5 keeps RK4 well inside its stability
 /// region and accurate on the hysteresis knee.
 const STEP_PER_STIFFNESS: f64 = 0.5;
-/// Cap on sub-steps per piece (reached only at absurd velocities; ~10 m/s for Spencer).
+/// Most RK4 sub-steps one communication step may take. Parameters that would need more
+/// at the largest accepted velocity and the design step are refused at initialization; a
+/// longer step that would need more is refused before any work ([`Model::check_step`]).
+/// The per-piece clamp below is then never reached.
 const MAX_SUBSTEPS: f64 = 20000.0;
 
 /// An MR damper FMU over one of the physics models.
@@ -524,11 +539,52 @@ impl<P: MrPhysics> Mr<P> {
         self.deflection = x0;
     }
 
+    /// RK4 sub-steps a step of `h` takes from the present state and inputs (an
+    /// estimate from above: the stiffness at the start of the step, plus one per piece
+    /// boundary the actuator may add).
+    fn substeps(&self, h: f64) -> f64 {
+        let lambda = self
+            .p
+            .stiffness(&self.state, self.deflection, self.v_rel, self.i_max);
+        (lambda * h / STEP_PER_STIFFNESS).ceil() + 2.0
+    }
+
+    /// Bounded work: a step the hysteresis cannot be followed through within
+    /// [`MAX_SUBSTEPS`] is refused, saying which step would work.
+    pub fn check_step(&self, h: f64) -> Result<(), String> {
+        let n = self.substeps(h);
+        if n <= MAX_SUBSTEPS {
+            return Ok(());
+        }
+        Err(format!(
+            "communicationStepSize {h} s would need {n:.0} RK4 sub-steps of the Bouc-Wen \
+             hysteresis at v_rel = {} m/s; at most {MAX_SUBSTEPS} are taken per step: use steps \
+             of at most {:.3e} s",
+            self.v_rel,
+            h * (MAX_SUBSTEPS - 2.0) / n
+        ))
+    }
+
     fn start(&mut self, start_time: f64) -> Result<(), String> {
         self.p.check()?;
         finite("i_max", self.i_max)?;
         if self.i_max < 0.0 {
             return Err(format!("parameter 'i_max' = {}: must be >= 0", self.i_max));
+        }
+        // The hysteresis must be followable at every accepted input with the design step.
+        let lambda = self
+            .p
+            .stiffness(&[0.0; 3], DEFLECTION_MAX, V_REL_MAX, self.i_max);
+        let n = lambda * DESIGN_STEP / STEP_PER_STIFFNESS;
+        if !(n <= MAX_SUBSTEPS - 2.0) {
+            return Err(format!(
+                "parameters 'gamma' + |'beta'| = {:e} 1/m2: at |v_rel| = {V_REL_MAX} m/s (its \
+                 declared maximum) the hysteresis changes at {lambda:.3e} 1/s and would need \
+                 {n:.0} RK4 sub-steps per {DESIGN_STEP} s step, at most {MAX_SUBSTEPS} are taken; \
+                 use gamma + |beta| about {:.0}x smaller",
+                self.p.hysteresis_rate().0,
+                (n / (MAX_SUBSTEPS - 2.0)).powf(self.p.hysteresis_rate().1)
+            ));
         }
         self.actuator.configure(self.tau, self.delay, 0.0)?;
         self.state = [0.0; 3];
@@ -559,6 +615,9 @@ impl Model for MRDamper {
     fn initialize(&mut self, start_time: f64) -> Result<(), String> {
         self.start(start_time)
     }
+    fn check_step(&self, h: f64) -> Result<(), String> {
+        Mr::check_step(self, h)
+    }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.step(t, h);
         Ok(())
@@ -571,6 +630,9 @@ impl Model for MRDamper {
 impl Model for MRDamperSpencer {
     fn initialize(&mut self, start_time: f64) -> Result<(), String> {
         self.start(start_time)
+    }
+    fn check_step(&self, h: f64) -> Result<(), String> {
+        Mr::check_step(self, h)
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.step(t, h);
@@ -1260,5 +1322,47 @@ mod tests {
             ..Default::default()
         };
         assert!(s.initialize(0.0).unwrap_err().contains("'k0'"));
+    }
+
+    /// Issue 10: stiff hysteresis is refused at initialization (naming gamma/beta), a
+    /// step that would need more than the sub-step bound is refused before any work, and
+    /// the defaults follow 1 ms steps at the largest accepted velocity.
+    #[test]
+    fn stiff_hysteresis_is_refused_and_work_is_bounded() {
+        let mut d = MRDamperSpencer::default();
+        d.initialize(0.0).unwrap();
+        d.v_rel = crate::V_REL_MAX;
+        d.deflection = crate::DEFLECTION_MAX;
+        d.check_step(1e-3).unwrap();
+        println!("Spencer at 10 m/s: {} sub-steps per ms", d.substeps(1e-3));
+        // Spencer beta = -3.63e6 (= -gamma: the hysteretic variable never saturates) at
+        // h = 0.1 went NaN: now refused at initialization.
+        let mut d = MRDamperSpencer::default();
+        d.p.beta = -3.63e6;
+        assert!(d.initialize(0.0).unwrap_err().contains("'gamma'"));
+        // A 0.1 s step at 2 m/s would need 4e4 sub-steps: refused with the step that works.
+        let mut d = MRDamperSpencer::default();
+        d.initialize(0.0).unwrap();
+        d.v_rel = 2.0;
+        let e = Mr::check_step(&d, 0.1).unwrap_err();
+        println!("{e}");
+        assert!(e.contains("use steps of at most"), "{e}");
+        d.check_step(1e-3).unwrap();
+        d.do_step(0.0, 1e-3).unwrap();
+        assert!(d.force.is_finite());
+        // gamma 10^4 x the published value is refused at initialization.
+        let mut d = MRDamperSpencer::default();
+        d.p.gamma = 3.63e10;
+        let e = d.initialize(0.0).unwrap_err();
+        println!("{e}");
+        assert!(e.contains("'gamma'"), "{e}");
+        // MRDamper n = 1e300 is refused.
+        let mut m = MRDamper::default();
+        m.p.n = 1e300;
+        assert!(m.initialize(0.0).is_err());
+        let mut m = MRDamper::default();
+        m.initialize(0.0).unwrap();
+        m.v_rel = crate::V_REL_MAX;
+        m.check_step(1e-3).unwrap();
     }
 }
