@@ -729,17 +729,19 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     // A few ulps off (an integer-nanosecond clock converted to seconds) is accepted ...
     let t = 1.25 + 3.0 * f64::EPSILON;
     assert_eq!(inst.step(t, 1e-4), fmi2OK, "{}", inst.log.texts());
-    // ... a microsecond off is not, nor is 1 s off at t = 1e9 s (a relative tolerance of
-    // 1e-9 accepted both).
+    // ... a microsecond off is not, nor is 1 s off at t = 1e8 s (a relative tolerance of
+    // 1e-9 accepted 0.1 s there; 1e8 rather than the 1e9 s because the road's
+    // sine is exact only to 5e8 s and refuses a later start).
     expect_error(&inst, inst.step(t + 1e-4 + 1e-6, 1e-4), "does not match");
     let late = Instance::new(lib, &model_description::guid::<M>());
     for (name, value) in &fixture.setup {
         set_value::<M>(&late, name, value);
     }
-    assert_eq!(late.setup(1e9, None), fmi2OK);
+    assert_eq!(late.setup(1e8, None), fmi2OK);
     assert_eq!(late.enter_init(), fmi2OK);
     assert_eq!(late.exit_init(), fmi2OK, "{}", late.log.texts());
-    expect_error(&late, late.step(1e9 + 1.0, 1.0), "does not match");
+    expect_error(&late, late.step(1e8 + 0.1, 1.0), "does not match");
+    assert_eq!(late.step(1e8, 1.0), fmi2OK, "{}", late.log.texts());
     // Points from a master accumulating t += h and from one computing t = k*h, taken in
     // turn, both stay within the tolerance (h = 1/3 us is not representable exactly).
     let acc = ready::<M>(lib, fixture);

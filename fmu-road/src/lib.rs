@@ -117,6 +117,10 @@ impl Default for Road {
     }
 }
 
+/// Largest phase, in turns, the harmonic and sine profiles evaluate (see
+/// `Road::check_domain`).
+pub const MAX_PHASE_TURNS: f64 = (1u64 << 30) as f64;
+
 /// `Err("parameter 'name' = value: why")` unless `ok`.
 fn check(ok: bool, name: &str, value: impl std::fmt::Display, why: &str) -> Result<(), String> {
     if ok {
@@ -331,6 +335,63 @@ impl Road {
             gd_n0,
             rms,
         ))
+    }
+
+    /// Is the road exact at time `t`? Harmonic and sine profiles evaluate a phase
+    /// `f·s + φ` in turns from a coordinate `s` (distance `x = speed·t − offset`, or local
+    /// time `τ = t − offset/speed − t_start`) that is itself a sum of terms. Each rounding
+    /// costs at most ε·(largest term)·f turns, so while every term stays below
+    /// `MAX_PHASE_TURNS / f_max` the phase is right to `2π·2^30·ε ≈ 1.5e-6` rad, i.e. the
+    /// height to 1.5e-6 of its amplitude (and the exact quarter-turn reduction of
+    /// `sin_cos_turns`, valid to 2^49 turns, is far inside). Beyond that the road refuses
+    /// rather than return garbage (at offset −5e15 m the old road returned 3e4 m).
+    fn check_domain(&self, t: f64) -> Result<(), String> {
+        let sig = &self.signal;
+        let (f_max, spatial) = match &sig.profile {
+            Profile::SpatialHarmonics { .. } => (self.n_max, true),
+            Profile::TimeHarmonics { .. } => (self.noise_bandwidth, false),
+            Profile::Sine { f, .. } => (*f, false),
+            Profile::Sweep { f0, f1, .. } => (f0.max(*f1), false),
+            _ => return Ok(()),
+        };
+        let limit = MAX_PHASE_TURNS / f_max;
+        let (terms, unit, what): ([(f64, &str); 3], &str, &str) = if spatial {
+            (
+                [
+                    (sig.speed * t, "speed*t"),
+                    (sig.offset, "offset"),
+                    (self.x, "x"),
+                ],
+                "m",
+                "highest spatial frequency random.n_max",
+            )
+        } else {
+            let delay = if sig.speed > 0.0 {
+                sig.offset / sig.speed
+            } else {
+                0.0
+            };
+            (
+                [
+                    (t, "time t"),
+                    (delay, "offset/speed"),
+                    (self.t_start, "t_start"),
+                ],
+                "s",
+                "highest frequency",
+            )
+        };
+        for (value, name) in terms {
+            if !(value.abs() <= limit) {
+                return Err(format!(
+                    "{name} = {value:e} {unit} at t = {t}: profile '{}' is exact (phase to \
+                     1.5e-6 rad) only while |{name}| <= {limit:.3e} {unit}, 2^30 turns of its \
+                     {what} {f_max} (shorten the run, or lower the frequency)",
+                    self.profile
+                ));
+            }
+        }
+        Ok(())
     }
 
     fn set_outputs(&mut self, t: f64) {
@@ -615,11 +676,15 @@ impl Model for Road {
         self.signal = signal;
         self.gd_n0 = gd_n0;
         self.rms_design = rms;
+        self.x = self.signal.x(start_time);
+        self.check_domain(start_time)?;
         self.set_outputs(start_time);
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.x = self.signal.x(t + h);
+        self.check_domain(t + h)?;
         self.signal.step_filter(t, h);
         self.set_outputs(t + h);
         Ok(())

@@ -622,3 +622,45 @@ fn variable_table_is_conformant() {
         init(road(p));
     }
 }
+
+/// Issue 10: far along the road (large offset, late start) the harmonic profiles either
+/// are exact — the same height as the same road point reached from nearby — or refuse.
+#[test]
+fn far_roads_are_exact_or_refused() {
+    for offset in [-5e15, -2e16, -1e18] {
+        let mut r = Road {
+            offset,
+            ..road("iso8608")
+        };
+        let e = r.initialize(0.0).unwrap_err();
+        assert!(e.contains("offset"), "{e}");
+    }
+    let mut r = road("noise");
+    let e = r.initialize(1e15).unwrap_err();
+    assert!(e.contains("time t"), "{e}");
+    // Inside the limit: a wheel 1e7 m behind sees the road point x at the time a wheel
+    // with offset 0 does when it is at x (exact to the documented 1.5e-6 of amplitude).
+    let speed = 20.0;
+    let far = Road {
+        offset: -1e7,
+        speed,
+        ..road("iso8608")
+    };
+    let mut far = far;
+    far.initialize(0.0).unwrap();
+    let mut near = road("iso8608");
+    near.initialize(1e7 / speed).unwrap();
+    let (a, b) = (far.z_road, near.z_road);
+    let rms = far.rms_design;
+    assert!(
+        (a - b).abs() <= 1.5e-6 * rms * 10.0,
+        "{a} vs {b}, rms {rms}"
+    );
+    // Stepping past the limit is refused, not garbage.
+    let mut r = Road {
+        offset: -(fmu_road::MAX_PHASE_TURNS / 10.0) + 1.0,
+        ..road("iso8608")
+    };
+    r.initialize(0.0).unwrap();
+    assert!(r.do_step(0.0, 1.0).unwrap_err().starts_with("x = "));
+}
