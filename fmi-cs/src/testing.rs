@@ -405,8 +405,9 @@ pub type InputSignal = fn(f64) -> f64;
 
 /// What the conformance suite needs to know beyond the table.
 pub struct Fixture {
-    /// A parameter assignment that `initialize` must refuse, as (name, value as Real or
-    /// String); the suite checks that the refusal kills the instance until fmi2Reset.
+    /// A parameter assignment that `initialize` must refuse (set after `setup`), as (name,
+    /// value as Real or String); the suite checks that the refusal kills the instance
+    /// until fmi2Reset and that the message names the parameter.
     pub refused_by_initialize: Option<(&'static str, Value)>,
     /// Values to set before initialization so that the run is not trivially zero (e.g. a
     /// road profile, non-zero inputs).
@@ -740,8 +741,8 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     assert_eq!(late.setup(1e8, None), fmi2OK);
     assert_eq!(late.enter_init(), fmi2OK);
     assert_eq!(late.exit_init(), fmi2OK, "{}", late.log.texts());
-    expect_error(&late, late.step(1e8 + 0.1, 1.0), "does not match");
-    assert_eq!(late.step(1e8, 1.0), fmi2OK, "{}", late.log.texts());
+    expect_error(&late, late.step(1e8 + 0.1, 0.1), "does not match");
+    assert_eq!(late.step(1e8, 0.1), fmi2OK, "{}", late.log.texts());
     // Points from a master accumulating t += h and from one computing t = k*h, taken in
     // turn, both stay within the tolerance (h = 1/3 us is not representable exactly).
     let acc = ready::<M>(lib, fixture);
@@ -812,6 +813,11 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
         return;
     };
     let inst = Instance::new(lib, &model_description::guid::<M>());
+    // On top of the fixture's setup: a refusal may be a cross-check of two parameters
+    // (each within its declared range alone).
+    for (setup_name, setup_value) in &fixture.setup {
+        set_value::<M>(&inst, setup_name, setup_value);
+    }
     assert_eq!(
         set_value::<M>(&inst, name, value),
         fmi2OK,

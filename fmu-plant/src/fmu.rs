@@ -29,22 +29,22 @@ macro_rules! plant_table {
         &[
             $($prow,)*
             $(
-                par!(concat!($apre, "m_u"), "kg", concat!("Unsprung mass of ", $asrc, ": wheel, tyre, brake and the moving share of the suspension"), $afield.m_u).min(0.0),
-                par!(concat!($apre, "k_s"), "N/m", concat!("Suspension spring stiffness of ", $asrc, ": change of spring force per metre of deflection"), $afield.k_s).min(0.0),
-                par!(concat!($apre, "c_bound"), "N.s/m", concat!("Passive suspension damping of ", $asrc, " in bound (compression, v_rel < 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force"), $afield.c_bound).min(0.0),
-                par!(concat!($apre, "c_rebound"), "N.s/m", concat!("Passive suspension damping of ", $asrc, " in rebound (extension, v_rel > 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force"), $afield.c_rebound).min(0.0),
-                par!(concat!($apre, "F_r"), "N", concat!("Coulomb friction force of the suspension of ", $asrc, ", smoothed as F = -F_r*tanh(v_rel/v_eps); 0 = off"), $afield.f_r).min(0.0),
-                par!(concat!($apre, "k_t"), "N/m", concat!("Tyre radial stiffness of ", $asrc, ": change of tyre force per metre of tyre compression"), $afield.k_t).min(0.0),
-                par!(concat!($apre, "c_t"), "N.s/m", concat!("Tyre radial damping of ", $asrc, ": force per m/s of tyre compression rate"), $afield.c_t).min(0.0),
+                par!(concat!($apre, "m_u"), "kg", concat!("Unsprung mass of ", $asrc, ": wheel, tyre, brake and the moving share of the suspension"), $afield.m_u).min(1.0).max(5000.0),
+                par!(concat!($apre, "k_s"), "N/m", concat!("Suspension spring stiffness of ", $asrc, ": change of spring force per metre of deflection"), $afield.k_s).min(10.0).max(100000000.0),
+                par!(concat!($apre, "c_bound"), "N.s/m", concat!("Passive suspension damping of ", $asrc, " in bound (compression, v_rel < 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force"), $afield.c_bound).min(0.0).max(1000000.0),
+                par!(concat!($apre, "c_rebound"), "N.s/m", concat!("Passive suspension damping of ", $asrc, " in rebound (extension, v_rel > 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force"), $afield.c_rebound).min(0.0).max(1000000.0),
+                par!(concat!($apre, "F_r"), "N", concat!("Coulomb friction force of the suspension of ", $asrc, ", smoothed as F = -F_r*tanh(v_rel/v_eps); 0 = off"), $afield.f_r).min(0.0).max(100000.0),
+                par!(concat!($apre, "k_t"), "N/m", concat!("Tyre radial stiffness of ", $asrc, ": change of tyre force per metre of tyre compression"), $afield.k_t).min(1000.0).max(1000000000.0),
+                par!(concat!($apre, "c_t"), "N.s/m", concat!("Tyre radial damping of ", $asrc, ": force per m/s of tyre compression rate"), $afield.c_t).min(0.0).max(1000000.0),
             )*
             $(
                 Var::input(concat!($cn, ".z_road"), "m", "Road height under this tyre (floor height for the seat), from the static level, positive up",
-                    |m: &Self| m.plant.inp.z_road[$ci], |m: &mut Self, x| m.plant.inp.z_road[$ci] = x),
+                    |m: &Self| m.plant.inp.z_road[$ci], |m: &mut Self, x| m.plant.inp.z_road[$ci] = x).min(-100.0).max(100.0),
                 Var::input(concat!($cn, ".dz_road"), "m/s", "Rate of z_road; over a step the road height is z_road + dz_road*(time into the step)",
-                    |m: &Self| m.plant.inp.dz_road[$ci], |m: &mut Self, x| m.plant.inp.dz_road[$ci] = x),
+                    |m: &Self| m.plant.inp.dz_road[$ci], |m: &mut Self, x| m.plant.inp.dz_road[$ci] = x).min(-1e5).max(1e5),
                 $(
                     Var::input(concat!($cn, ".f_damper"), "N", "Controllable damper force ON THE BODY, positive up (opposite on the wheel); from a Damper FMU",
-                        |m: &Self| m.plant.inp.u[$ui], |m: &mut Self, x| m.plant.inp.u[$ui] = x),
+                        |m: &Self| m.plant.inp.u[$ui], |m: &mut Self, x| m.plant.inp.u[$ui] = x).min(-1e7).max(1e7),
                 )?
                 Var::output(concat!($cn, ".deflection"), "m", "z_body_corner - z_wheel from static equilibrium (positive = extension)", |m: &Self| m.plant.out[$ci].deflection),
                 Var::output(concat!($cn, ".v_rel"), "m/s", "Rate of deflection", |m: &Self| m.plant.out[$ci].v_rel),
@@ -72,8 +72,8 @@ macro_rules! plant_table {
             )*
             $($xrow,)*
             Var::boolean_parameter("lift_off", "Tyres may leave the road (a tyre cannot pull); false = linear tyres", |m: &Self| m.plant.lift_off, |m: &mut Self, x| m.plant.lift_off = x),
-            Var::parameter("dt_max", "s", "Largest internal RK4 sub-step; each communication step is split into ceil(h/dt_max) equal sub-steps", |m: &Self| m.plant.dt_max, |m: &mut Self, x| m.plant.dt_max = x).min(0.0),
-            Var::parameter("v_eps", "m/s", "Velocity scale of the smoothed suspension friction F_r*tanh(v_rel/v_eps)", |m: &Self| m.plant.v_eps, |m: &mut Self, x| m.plant.v_eps = x).min(0.0),
+            Var::parameter("dt_max", "s", "Largest internal RK4 sub-step; each communication step is split into ceil(h/dt_max) equal sub-steps", |m: &Self| m.plant.dt_max, |m: &mut Self, x| m.plant.dt_max = x).min(crate::plant::DT_MIN).max(1.0),
+            Var::parameter("v_eps", "m/s", "Velocity scale of the smoothed suspension friction F_r*tanh(v_rel/v_eps)", |m: &Self| m.plant.v_eps, |m: &mut Self, x| m.plant.v_eps = x).min(1e-6).max(10.0),
             Var::parameter("metrics_start", "s", "Time from which the running RMS/max/damage metrics average", |m: &Self| m.plant.metrics_start, |m: &mut Self, x| m.plant.metrics_start = x),
             Var::integer_output("lift_off_count", "Number of tyre lift-off events (contact -> airborne, detected per RK4 sub-step) since the start", |m: &Self| m.plant.lift_off_count),
             Var::output("energy.stored", "J", "Kinetic + elastic energy of the motion about static equilibrium", |m: &Self| m.plant.energy_stored),
@@ -166,7 +166,7 @@ impl Describe for QuarterCar {
         "Quarter car plant (2 DOF: body and wheel) with the controllable damper force as input";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m_s", "kg", "Sprung (body) mass carried by this corner", m_s).min(0.0),
+            par!("m_s", "kg", "Sprung (body) mass carried by this corner", m_s).min(10.0).max(100000.0),
         ]
         axles [("", axle, "the corner")]
         corners [("front", 0, 0)]
@@ -184,10 +184,10 @@ impl Describe for HalfCar {
     const DESCRIPTION: &'static str = "Pitch-plane half car plant (4 DOF: heave, pitch, front and rear wheel), optional suspension friction F_r";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m", "kg", "Sprung mass of the half vehicle (one side of the body)", m).min(0.0),
-            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the sprung mass about its centre of gravity (CG)", i_pitch).min(0.0),
-            par!("a", "m", "Horizontal distance from the CG to the front axle", a),
-            par!("b", "m", "Horizontal distance from the CG to the rear axle", b),
+            par!("m", "kg", "Sprung mass of the half vehicle (one side of the body)", m).min(10.0).max(100000.0),
+            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the sprung mass about its centre of gravity (CG)", i_pitch).min(0.1).max(10000000.0),
+            par!("a", "m", "Horizontal distance from the CG to the front axle", a).min(0.01).max(10.0),
+            par!("b", "m", "Horizontal distance from the CG to the rear axle", b).min(0.01).max(10.0),
         ]
         axles [
             ("front.", front, "the front axle"),
@@ -210,10 +210,10 @@ impl Describe for Motorcycle {
         "Motorcycle plant (4 DOF: heave, pitch, front and rear wheel) with rider";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m", "kg", "Sprung mass including the rider", m).min(0.0),
-            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the sprung mass (with rider) about its centre of gravity (CG)", i_pitch).min(0.0),
-            par!("a", "m", "Horizontal distance from the CG to the front wheel axle", a),
-            par!("b", "m", "Horizontal distance from the CG to the rear wheel axle", b),
+            par!("m", "kg", "Sprung mass including the rider", m).min(10.0).max(100000.0),
+            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the sprung mass (with rider) about its centre of gravity (CG)", i_pitch).min(0.1).max(10000000.0),
+            par!("a", "m", "Horizontal distance from the CG to the front wheel axle", a).min(0.01).max(10.0),
+            par!("b", "m", "Horizontal distance from the CG to the rear wheel axle", b).min(0.01).max(10.0),
         ]
         axles [
             ("front.", front, "the front wheel (fork)"),
@@ -235,13 +235,13 @@ impl Describe for FullCar {
     const DESCRIPTION: &'static str = "Full car plant (7 DOF: heave, pitch, roll, four wheels)";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m", "kg", "Sprung (body) mass of the whole vehicle", m).min(0.0),
-            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the body about its centre of gravity (CG)", i_pitch).min(0.0),
-            par!("I_roll", "kg.m2", "Roll moment of inertia of the body about the longitudinal axis through the CG", i_roll).min(0.0),
-            par!("a", "m", "Horizontal distance from the CG to the front axle", a),
-            par!("b", "m", "Horizontal distance from the CG to the rear axle", b),
-            par!("track_f", "m", "Front track width: lateral distance between the front wheel centres", track_f).min(0.0),
-            par!("track_r", "m", "Rear track width: lateral distance between the rear wheel centres", track_r).min(0.0),
+            par!("m", "kg", "Sprung (body) mass of the whole vehicle", m).min(10.0).max(100000.0),
+            par!("I_pitch", "kg.m2", "Pitch moment of inertia of the body about its centre of gravity (CG)", i_pitch).min(0.1).max(10000000.0),
+            par!("I_roll", "kg.m2", "Roll moment of inertia of the body about the longitudinal axis through the CG", i_roll).min(0.1).max(10000000.0),
+            par!("a", "m", "Horizontal distance from the CG to the front axle", a).min(0.01).max(10.0),
+            par!("b", "m", "Horizontal distance from the CG to the rear axle", b).min(0.01).max(10.0),
+            par!("track_f", "m", "Front track width: lateral distance between the front wheel centres", track_f).min(0.1).max(5.0),
+            par!("track_r", "m", "Rear track width: lateral distance between the rear wheel centres", track_r).min(0.1).max(5.0),
         ]
         axles [
             ("front.", front, "each front corner (fl and fr)"),
@@ -275,17 +275,17 @@ impl Describe for HalfTruck {
         "Tractor-semitrailer half truck plant (7 DOF, 3 axles, articulated)";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m_c", "kg", "Tractor chassis (sprung) mass", m_c).min(0.0),
-            par!("J_c", "kg.m2", "Pitch moment of inertia of the tractor chassis about its centre of gravity (CG)", j_c).min(0.0),
-            par!("m_t", "kg", "Semitrailer chassis (sprung) mass, laden", m_t).min(0.0),
-            par!("J_t", "kg.m2", "Pitch moment of inertia of the laden semitrailer chassis about its CG", j_t).min(0.0),
-            par!("l1", "m", "Horizontal distance from the steer axle to the tractor CG", l1),
-            par!("l2", "m", "Horizontal distance from the tractor CG to the drive axle", l2),
-            par!("l4", "m", "Horizontal distance from the tractor CG rearwards to the articulation point (fifth wheel)", l4),
-            par!("l5", "m", "Horizontal distance from the articulation point to the semitrailer CG", l5),
-            par!("l6", "m", "Horizontal distance from the semitrailer CG to the trailer axle", l6),
-            par!("k5", "N/m", "Vertical stiffness of the articulated connection (fifth wheel): force per metre of relative displacement", k5).min(0.0),
-            par!("c5", "N.s/m", "Vertical damping of the articulated connection (fifth wheel): force per m/s of relative velocity", c5).min(0.0),
+            par!("m_c", "kg", "Tractor chassis (sprung) mass", m_c).min(100.0).max(100000.0),
+            par!("J_c", "kg.m2", "Pitch moment of inertia of the tractor chassis about its centre of gravity (CG)", j_c).min(10.0).max(10000000.0),
+            par!("m_t", "kg", "Semitrailer chassis (sprung) mass, laden", m_t).min(100.0).max(100000.0),
+            par!("J_t", "kg.m2", "Pitch moment of inertia of the laden semitrailer chassis about its CG", j_t).min(10.0).max(10000000.0),
+            par!("l1", "m", "Horizontal distance from the steer axle to the tractor CG", l1).min(0.01).max(20.0),
+            par!("l2", "m", "Horizontal distance from the tractor CG to the drive axle", l2).min(0.01).max(20.0),
+            par!("l4", "m", "Horizontal distance from the tractor CG rearwards to the articulation point (fifth wheel)", l4).min(-20.0).max(20.0),
+            par!("l5", "m", "Horizontal distance from the articulation point to the semitrailer CG", l5).min(0.01).max(20.0),
+            par!("l6", "m", "Horizontal distance from the semitrailer CG to the trailer axle", l6).min(0.01).max(20.0),
+            par!("k5", "N/m", "Vertical stiffness of the articulated connection (fifth wheel): force per metre of relative displacement", k5).min(1000.0).max(10000000000.0),
+            par!("c5", "N.s/m", "Vertical damping of the articulated connection (fifth wheel): force per m/s of relative velocity", c5).min(0.0).max(10000000.0),
         ]
         axles [
             ("steer.", steer, "the steer axle"),
@@ -315,17 +315,17 @@ impl Describe for Seat {
     const DESCRIPTION: &'static str = "Seat suspension with a seated occupant (3 DOF: seat frame, upper and lower body mass), excited by the floor";
     const VARIABLES: &'static [Var<Self>] = plant_table! {
         params [
-            par!("m1", "kg", "Seat frame mass (moves on the seat suspension)", m1).min(0.0),
-            par!("m2", "kg", "Upper body mass of the seated occupant, coupled to the seat frame by K2, B2", m2).min(0.0),
-            par!("m3", "kg", "Lower body mass of the seated occupant, coupled to the seat frame by K3, B3", m3).min(0.0),
-            par!("K1", "N/m", "Seat suspension stiffness: change of spring force per metre of seat deflection", k1).min(0.0),
-            par!("seat.c_bound", "N.s/m", "Passive seat suspension damping in compression (v_rel < 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force", c_bound).min(0.0),
-            par!("seat.c_rebound", "N.s/m", "Passive seat suspension damping in extension (v_rel > 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force", c_rebound).min(0.0),
-            par!("seat.F_r", "N", "Coulomb friction force of the seat suspension, smoothed as -F_r*tanh(v_rel/v_eps); 0 = off", f_r).min(0.0),
-            par!("K2", "N/m", "Stiffness between the upper body mass and the seat frame: force per metre of relative displacement", k2).min(0.0),
-            par!("B2", "N.s/m", "Damping between the upper body mass and the seat frame: force per m/s of relative velocity", b2).min(0.0),
-            par!("K3", "N/m", "Stiffness between the lower body mass and the seat frame: force per metre of relative displacement", k3).min(0.0),
-            par!("B3", "N.s/m", "Damping between the lower body mass and the seat frame: force per m/s of relative velocity", b3).min(0.0),
+            par!("m1", "kg", "Seat frame mass (moves on the seat suspension)", m1).min(0.1).max(500.0),
+            par!("m2", "kg", "Upper body mass of the seated occupant, coupled to the seat frame by K2, B2", m2).min(0.1).max(500.0),
+            par!("m3", "kg", "Lower body mass of the seated occupant, coupled to the seat frame by K3, B3", m3).min(0.1).max(500.0),
+            par!("K1", "N/m", "Seat suspension stiffness: change of spring force per metre of seat deflection", k1).min(10.0).max(10000000.0),
+            par!("seat.c_bound", "N.s/m", "Passive seat suspension damping in compression (v_rel < 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force", c_bound).min(0.0).max(100000.0),
+            par!("seat.c_rebound", "N.s/m", "Passive seat suspension damping in extension (v_rel > 0): force per m/s of v_rel; 0 = none, a Damper FMU supplies the force", c_rebound).min(0.0).max(100000.0),
+            par!("seat.F_r", "N", "Coulomb friction force of the seat suspension, smoothed as -F_r*tanh(v_rel/v_eps); 0 = off", f_r).min(0.0).max(10000.0),
+            par!("K2", "N/m", "Stiffness between the upper body mass and the seat frame: force per metre of relative displacement", k2).min(10.0).max(10000000.0),
+            par!("B2", "N.s/m", "Damping between the upper body mass and the seat frame: force per m/s of relative velocity", b2).min(0.0).max(100000.0),
+            par!("K3", "N/m", "Stiffness between the lower body mass and the seat frame: force per metre of relative displacement", k3).min(10.0).max(10000000.0),
+            par!("B3", "N.s/m", "Damping between the lower body mass and the seat frame: force per m/s of relative velocity", b3).min(0.0).max(100000.0),
         ]
         axles []
         corners [("seat", 0, 0)]

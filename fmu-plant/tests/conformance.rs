@@ -14,13 +14,22 @@ fn push(t: f64) -> f64 {
     100.0 * (7.0 * t).sin()
 }
 
-fn fixture(refuse: &'static str, refuse_value: f64, corner: &'static str) -> Fixture {
+/// Every single parameter inside its declared range is accepted on its own, so the
+/// refusal the suite needs is the stiffness cross-check: suspension friction `friction` of
+/// 2000 N (200 N on the 6 kg seat frame) with `v_eps` = 1e-6 m/s is a slope of 2e9 N.s/m,
+/// too fast for RK4 within 10 000 sub-steps per 1 ms step on any of these wheels.
+fn fixture(friction: &'static str, corner: &'static str) -> Fixture {
+    let f_r = if corner == "seat" { 200.0 } else { 2000.0 };
+    let (refuse, refuse_value) = ("v_eps", 1e-6);
     let z: &'static str = Box::leak(format!("{corner}.z_road").into_boxed_str());
     let dz: &'static str = Box::leak(format!("{corner}.dz_road").into_boxed_str());
     let fd: &'static str = Box::leak(format!("{corner}.f_damper").into_boxed_str());
     Fixture {
         refused_by_initialize: Some((refuse, Value::Real(refuse_value))),
-        setup: vec![("metrics_start", Value::Real(0.0))],
+        setup: vec![
+            ("metrics_start", Value::Real(0.0)),
+            (friction, Value::Real(f_r)),
+        ],
         inputs: vec![(z, bump), (dz, bump_rate), (fd, push)],
     }
 }
@@ -32,39 +41,39 @@ fn lib() -> Library {
 
 #[test]
 fn quarter_car_conforms() {
-    conformance::<QuarterCar>(&lib(), &fixture("m_s", 0.0, "front"));
+    conformance::<QuarterCar>(&lib(), &fixture("F_r", "front"));
 }
 
 #[test]
 fn half_car_conforms() {
-    conformance::<HalfCar>(&lib(), &fixture("a", -0.5, "front"));
+    conformance::<HalfCar>(&lib(), &fixture("front.F_r", "front"));
 }
 
 #[test]
 fn motorcycle_conforms() {
-    conformance::<Motorcycle>(&lib(), &fixture("b", 0.0, "rear"));
+    conformance::<Motorcycle>(&lib(), &fixture("rear.F_r", "rear"));
 }
 
 #[test]
 fn full_car_conforms() {
-    conformance::<FullCar>(&lib(), &fixture("I_roll", 0.0, "fl"));
+    conformance::<FullCar>(&lib(), &fixture("front.F_r", "fl"));
 }
 
 #[test]
 fn half_truck_conforms() {
-    conformance::<HalfTruck>(&lib(), &fixture("l6", -1.0, "drive"));
+    conformance::<HalfTruck>(&lib(), &fixture("drive.F_r", "drive"));
 }
 
 #[test]
 fn seat_conforms() {
-    conformance::<Seat>(&lib(), &fixture("m2", 0.0, "seat"));
+    conformance::<Seat>(&lib(), &fixture("seat.F_r", "seat"));
 }
 
 #[test]
 fn plant_survives_load_unload_cycles() {
     load_unload_cycles::<HalfTruck>(
         &built_library("fmu_plant"),
-        &fixture("l6", -1.0, "drive"),
+        &fixture("drive.F_r", "drive"),
         200,
     );
 }
