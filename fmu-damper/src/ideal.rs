@@ -88,51 +88,49 @@ impl Describe for IdealVariableDamper {
             "Lowest damping coefficient the damper can be set to: force per m/s of v_rel",
             |m| m.c_min,
             |m, x| m.c_min = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e6),
         Var::<Self>::parameter(
             "c_max",
             "N.s/m",
             "Highest damping coefficient the damper can be set to: force per m/s of v_rel",
             |m| m.c_max,
             |m, x| m.c_max = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e6),
         Var::<Self>::parameter(
             "tau",
             "s",
             "Time constant of the first-order lag of the actuator on c (0 = none)",
             |m| m.tau,
             |m, x| m.tau = x,
-        ),
+        ).min(0.0).max(1.0),
         Var::<Self>::parameter(
             "delay",
             "s",
             "Transport delay of the actuator on c: a command takes effect this long later (0 = none)",
             |m| m.delay,
             |m, x| m.delay = x,
-        ),
+        ).min(0.0).max(1.0),
         Var::<Self>::input(
             "v_rel",
             "m/s",
             "Rate of deflection (positive = extension)",
             |m| m.v_rel,
             |m, x| m.v_rel = x,
-        ),
+        ).min(-crate::V_REL_MAX).max(crate::V_REL_MAX),
         Var::<Self>::input(
             "deflection",
             "m",
             "z_body_corner - z_wheel from static equilibrium (unused)",
             |m| m.deflection,
             |m, x| m.deflection = x,
-        ),
+        ).min(-crate::DEFLECTION_MAX).max(crate::DEFLECTION_MAX),
         Var::<Self>::input(
             "force_demand",
             "N",
             "Force on the body asked by the controller",
             |m| m.force_demand,
             |m, x| m.force_demand = x,
-        ),
+        ).min(-crate::FORCE_DEMAND_MAX).max(crate::FORCE_DEMAND_MAX),
         Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
             .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output(

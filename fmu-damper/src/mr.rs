@@ -648,21 +648,20 @@ macro_rules! mr_table {
     ($($own:expr),* $(,)?) => {
         &[
             $($own,)*
-            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x)
-                .min(0.0),
+            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x).min(0.0).max(100.0),
             Var::<Self>::parameter("tau", "s", "Time constant of the first-order lag of the coil current (0 = none)",
-                |m| m.tau, |m, x| m.tau = x),
+                |m| m.tau, |m, x| m.tau = x).min(0.0).max(1.0),
             Var::<Self>::parameter("delay", "s", "Transport delay of the current: a command takes effect this long later (0 = none)",
-                |m| m.delay, |m, x| m.delay = x),
+                |m| m.delay, |m, x| m.delay = x).min(0.0).max(1.0),
             Var::<Self>::boolean_parameter("fail_safe",
                 "Hold the current at 0 A whatever the demand (passive MR damper)",
                 |m| m.fail_safe, |m, x| m.fail_safe = x),
             Var::<Self>::input("v_rel", "m/s", "Rate of deflection (positive = extension)",
-                |m| m.v_rel, |m, x| m.v_rel = x),
+                |m| m.v_rel, |m, x| m.v_rel = x).min(-crate::V_REL_MAX).max(crate::V_REL_MAX),
             Var::<Self>::input("deflection", "m", "z_body_corner - z_wheel from static equilibrium",
-                |m| m.deflection, |m, x| m.deflection = x),
+                |m| m.deflection, |m, x| m.deflection = x).min(-crate::DEFLECTION_MAX).max(crate::DEFLECTION_MAX),
             Var::<Self>::input("force_demand", "N", "Force on the body asked by the controller",
-                |m| m.force_demand, |m, x| m.force_demand = x),
+                |m| m.force_demand, |m, x| m.force_demand = x).min(-crate::FORCE_DEMAND_MAX).max(crate::FORCE_DEMAND_MAX),
             Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
                 .depends_on(&["v_rel", "deflection", "force_demand"]),
             Var::<Self>::output("current", "A", "Coil current now (after delay and lag)", |m| m.current)
@@ -695,85 +694,84 @@ impl Describe for MRDamper {
             "Bouc-Wen shape coefficient gamma of the hysteretic variable z (per square metre)",
             |m| m.p.gamma,
             |m, x| m.p.gamma = x
-        ),
+        ).min(0.0).max(1e12),
         Var::<Self>::parameter(
             "beta",
             "1/m2",
             "Bouc-Wen shape coefficient beta of the hysteretic variable z (per square metre)",
             |m| m.p.beta,
             |m, x| m.p.beta = x
-        ),
+        ).min(-1e12).max(1e12),
         Var::<Self>::parameter(
             "A",
             "",
             "Bouc-Wen coefficient A (dimensionless): initial rate dz/dx of the hysteretic variable",
             |m| m.p.a,
             |m, x| m.p.a = x
-        ),
+        ).min(1e-6).max(1e6),
         Var::<Self>::parameter(
             "n",
             "",
             "Bouc-Wen exponent n (dimensionless, >= 1): sharpness of the yield transition",
             |m| m.p.n,
             |m, x| m.p.n = x
-        )
-        .min(1.0),
+        ).min(1.0).max(10.0),
         Var::<Self>::parameter(
             "k",
             "N/m",
             "Spring (gas accumulator) stiffness: force per metre of deflection",
             |m| m.p.k,
             |m, x| m.p.k = x
-        ),
+        ).min(0.0).max(1e7),
         Var::<Self>::parameter(
             "p",
             "",
             "Shear-thinning exponent p (dimensionless) of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.p,
             |m, x| m.p.p = x
-        ),
+        ).min(1e-3).max(10.0),
         Var::<Self>::parameter(
             "v0",
             "m/s",
             "Shear-thinning velocity v0 of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.v0,
             |m, x| m.p.v0 = x
-        ),
+        ).min(1e-6).max(100.0),
         Var::<Self>::parameter(
             "alpha_0",
             "N/m",
             "Hysteretic coefficient at 0 A: force per metre of the hysteretic variable z (a = alpha_0 + alpha_i*I)",
             |m| m.p.alpha_0,
             |m, x| m.p.alpha_0 = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "alpha_i",
             "N/(m.A)",
             "Increase of the hysteretic coefficient per ampere of coil current",
             |m| m.p.alpha_i,
             |m, x| m.p.alpha_i = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c_0",
             "N.s/m",
             "Viscous (post-yield) coefficient a1 at 0 A: force per m/s of v_rel (a1 = c_0 + c_i*I)",
             |m| m.p.c_0,
             |m, x| m.p.c_0 = x
-        ),
+        ).min(0.0).max(1e7),
         Var::<Self>::parameter(
             "c_i",
             "N.s/(m.A)",
             "Increase of the viscous coefficient a1 per ampere of coil current",
             |m| m.p.c_i,
             |m, x| m.p.c_i = x
-        ),
+        ).min(0.0).max(1e7),
         Var::<Self>::parameter(
             "f0",
             "N",
             "Constant offset force (0: the plant's static equilibrium already carries the static load)",
             |m| m.p.f0,
             |m, x| m.p.f0 = x
-        ),
+        ).min(-1e5).max(1e5),
     ];
 }
 
@@ -789,80 +787,79 @@ impl Describe for MRDamperSpencer {
             "Viscous coefficient c0 at 0 A (high-velocity damping): force per m/s",
             |m| m.p.c0_a,
             |m, x| m.p.c0_a = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c0_i",
             "N.s/(m.A)",
             "Increase of c0 per ampere of coil current",
             |m| m.p.c0_i,
             |m, x| m.p.c0_i = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "k0",
             "N/m",
             "Stiffness k0 (large-velocity stiffness): force per metre",
             |m| m.p.k0,
             |m, x| m.p.k0 = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c1_a",
             "N.s/m",
             "Viscous coefficient c1 at 0 A (roll-off at low velocity): force per m/s",
             |m| m.p.c1_a,
             |m, x| m.p.c1_a = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c1_i",
             "N.s/(m.A)",
             "Increase of c1 per ampere of coil current",
             |m| m.p.c1_i,
             |m, x| m.p.c1_i = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "k1",
             "N/m",
             "Accumulator stiffness k1: force per metre of deflection",
             |m| m.p.k1,
             |m, x| m.p.k1 = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "alpha_a",
             "N/m",
             "Hysteretic coefficient alpha at 0 A: force per metre of the hysteretic variable z",
             |m| m.p.alpha_a,
             |m, x| m.p.alpha_a = x
-        ),
+        ).min(0.0).max(1e9),
         Var::<Self>::parameter(
             "alpha_i",
             "N/(m.A)",
             "Increase of alpha per ampere of coil current",
             |m| m.p.alpha_i,
             |m, x| m.p.alpha_i = x
-        ),
+        ).min(0.0).max(1e9),
         Var::<Self>::parameter(
             "gamma",
             "1/m2",
             "Bouc-Wen shape coefficient gamma of the hysteretic variable z (per square metre)",
             |m| m.p.gamma,
             |m, x| m.p.gamma = x
-        ),
+        ).min(0.0).max(1e12),
         Var::<Self>::parameter(
             "beta",
             "1/m2",
             "Bouc-Wen shape coefficient beta of the hysteretic variable z (per square metre)",
             |m| m.p.beta,
             |m, x| m.p.beta = x
-        ),
-        Var::<Self>::parameter("A", "", "Bouc-Wen coefficient A (dimensionless)", |m| m.p.a, |m, x| m.p.a = x),
-        Var::<Self>::parameter("n", "", "Bouc-Wen exponent n (dimensionless, >= 1)", |m| m.p.n, |m, x| m.p.n = x).min(1.0),
+        ).min(-1e12).max(1e12),
+        Var::<Self>::parameter("A", "", "Bouc-Wen coefficient A (dimensionless)", |m| m.p.a, |m, x| m.p.a = x).min(1e-6).max(1e6),
+        Var::<Self>::parameter("n", "", "Bouc-Wen exponent n (dimensionless, >= 1)", |m| m.p.n, |m, x| m.p.n = x).min(1.0).max(10.0),
         Var::<Self>::parameter(
             "force_scale",
             "",
             "Factor (dimensionless) on every force coefficient: scales the whole force, leaves the hysteresis shape unchanged",
             |m| m.p.force_scale,
             |m, x| m.p.force_scale = x
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
     ];
 }
 

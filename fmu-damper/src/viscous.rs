@@ -59,7 +59,8 @@ impl Describe for ViscousDamper {
             |m| m.c_rebound,
             |m, x| m.c_rebound = x,
         )
-        .min(0.0),
+        .min(0.0)
+        .max(1e6),
         Var::<Self>::parameter(
             "c_bound",
             "N.s/m",
@@ -67,28 +68,35 @@ impl Describe for ViscousDamper {
             |m| m.c_bound,
             |m, x| m.c_bound = x,
         )
-        .min(0.0),
+        .min(0.0)
+        .max(1e6),
         Var::<Self>::input(
             "v_rel",
             "m/s",
             "Rate of deflection (positive = extension)",
             |m| m.v_rel,
             |m, x| m.v_rel = x,
-        ),
+        )
+        .min(-crate::V_REL_MAX)
+        .max(crate::V_REL_MAX),
         Var::<Self>::input(
             "deflection",
             "m",
             "z_body_corner - z_wheel from static equilibrium (unused)",
             |m| m.deflection,
             |m, x| m.deflection = x,
-        ),
+        )
+        .min(-crate::DEFLECTION_MAX)
+        .max(crate::DEFLECTION_MAX),
         Var::<Self>::input(
             "force_demand",
             "N",
             "Force asked by a controller (ignored by a passive damper)",
             |m| m.force_demand,
             |m, x| m.force_demand = x,
-        ),
+        )
+        .min(-crate::FORCE_DEMAND_MAX)
+        .max(crate::FORCE_DEMAND_MAX),
         Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
             .depends_on(&["v_rel"]),
         Var::<Self>::output("power", "W", "Dissipated power -force*v_rel", |m| m.power)

@@ -49,19 +49,19 @@ fn friction_conforms() {
 
 #[test]
 fn mr_bouc_wen_conforms() {
-    conformance::<MRDamper>(&library(), &fixture(Some(("tau", -0.01))));
+    conformance::<MRDamper>(&library(), &fixture(Some(("gamma", 10.0))));
 }
 
 #[test]
 fn mr_spencer_conforms() {
-    conformance::<MRDamperSpencer>(&library(), &fixture(Some(("delay", -0.01))));
+    conformance::<MRDamperSpencer>(&library(), &fixture(Some(("gamma", 1e6))));
 }
 
 #[test]
 fn survives_load_unload_cycles() {
     load_unload_cycles::<MRDamper>(
         &built_library("fmu_damper"),
-        &fixture(Some(("tau", -0.01))),
+        &fixture(Some(("gamma", 10.0))),
         200,
     );
 }
