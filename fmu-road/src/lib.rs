@@ -430,8 +430,7 @@ impl Describe for Road {
             "Vehicle speed (>= 0); 0 = standing / shaker rig (time profiles use tau = t)",
             |m| m.speed,
             |m, x| m.speed = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "offset",
             "m",
@@ -439,7 +438,7 @@ impl Describe for Road {
              speed*t - offset (time profiles delayed by offset/speed); flat lead-in for x < 0",
             |m| m.offset,
             |m, x| m.offset = x,
-        ),
+        ).min(-1e6).max(1e6),
         Var::<Self>::integer_parameter(
             "seed",
             "Random seed of the iso8608, iso8608_filter, wong and noise profiles (same seed = same road)",
@@ -460,24 +459,21 @@ impl Describe for Road {
              iso8608_filter",
             |m| m.n_min,
             |m, x| m.n_min = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(100.0),
         Var::<Self>::parameter(
             "random.n_max",
             "1/m",
             "Highest spatial frequency [cycles/m] of iso8608/wong",
             |m| m.n_max,
             |m, x| m.n_max = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(100.0),
         Var::<Self>::parameter(
             "random.fade_in",
             "m",
             "Half-cosine fade-in length of iso8608/wong from x = 0 (0 = none)",
             |m| m.fade_in,
             |m, x| m.fade_in = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e5),
         Var::<Self>::string_parameter(
             "iso8608.class",
             "ISO 8608 road class \"A\"..\"H\" (Gd(n0) = 16e-6 * 4^k m3, n0 = 0.1 cycles/m)",
@@ -497,107 +493,98 @@ impl Describe for Road {
              Csp in the unit that makes S so); smooth highway 4.8e-7, highway with gravel 4.4e-6",
             |m| m.wong_csp,
             |m, x| m.wong_csp = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1.0),
         Var::<Self>::parameter(
             "wong.N",
             "",
             "Exponent N (dimensionless) of the Wong road PSD (2.1 for both highway surfaces)",
             |m| m.wong_n,
             |m, x| m.wong_n = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(10.0),
         Var::<Self>::parameter(
             "bump.height",
             "m",
             "Height of the bump or depth of the pothole (> 0)",
             |m| m.bump_height,
             |m, x| m.bump_height = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(10.0),
         Var::<Self>::parameter(
             "bump.width",
             "m",
             "Length of the bump or pothole along the road",
             |m| m.bump_width,
             |m, x| m.bump_width = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e4),
         Var::<Self>::parameter(
             "bump.start",
             "m",
             "Road distance where the bump/pothole begins",
             |m| m.bump_start,
             |m, x| m.bump_start = x,
-        ),
+        ).min(-1e6).max(1e6),
         Var::<Self>::parameter(
             "t_start",
             "s",
             "Start of sine/step/sweep/pulse/noise in the wheel's local time tau",
             |m| m.t_start,
             |m, x| m.t_start = x,
-        ),
+        ).min(-1e6).max(1e6),
         Var::<Self>::parameter(
             "sine.amplitude",
             "m",
             "Sine amplitude: z = A sin(2 pi f tau)",
             |m| m.sine_amplitude,
             |m, x| m.sine_amplitude = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "sine.frequency",
             "Hz",
             "Sine frequency (in time)",
             |m| m.sine_frequency,
             |m, x| m.sine_frequency = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "step.height",
             "m",
             "Step height",
             |m| m.step_height,
             |m, x| m.step_height = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "step.rise_time",
             "s",
             "Duration of the half-cosine edge of the step (0 = ideal step, dz_road = 0)",
             |m| m.step_rise_time,
             |m, x| m.step_rise_time = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "sweep.amplitude",
             "m",
             "Swept-sine amplitude",
             |m| m.sweep_amplitude,
             |m, x| m.sweep_amplitude = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "sweep.f0",
             "Hz",
             "Sweep start frequency",
             |m| m.sweep_f0,
             |m, x| m.sweep_f0 = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "sweep.f1",
             "Hz",
             "Sweep end frequency (> f0); the signal continues at f1 after the sweep",
             |m| m.sweep_f1,
             |m, x| m.sweep_f1 = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "sweep.duration",
             "s",
             "Sweep duration",
             |m| m.sweep_duration,
             |m, x| m.sweep_duration = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e6),
         Var::<Self>::boolean_parameter(
             "sweep.log",
             "true: logarithmic (exponential) sweep, equal time per octave; false: linear",
@@ -610,39 +597,35 @@ impl Describe for Road {
             "Height of the raised-cosine pulse h(1 - cos(2 pi tau/D))/2",
             |m| m.pulse_height,
             |m, x| m.pulse_height = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "pulse.duration",
             "s",
             "Duration D of the pulse",
             |m| m.pulse_duration,
             |m, x| m.pulse_duration = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "noise.rms",
             "m",
             "RMS of the band-limited white noise (flat PSD over 0..bandwidth)",
             |m| m.noise_rms,
             |m, x| m.noise_rms = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(10.0),
         Var::<Self>::parameter(
             "noise.bandwidth",
             "Hz",
             "Upper frequency of the band-limited white noise",
             |m| m.noise_bandwidth,
             |m, x| m.noise_bandwidth = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "noise.fade_in",
             "s",
             "Half-cosine fade-in duration of the noise (0 = none)",
             |m| m.noise_fade_in,
             |m, x| m.noise_fade_in = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::calculated_parameter(
             "rms_design",
             "m",
