@@ -261,7 +261,7 @@ impl<M: Model> Instance<M> {
         if core.outputs_stale {
             core.model.update_outputs();
             core.outputs_stale = false;
-            check_finite(&core.model).map_err(|e| {
+            check_finite(&core.model, true).map_err(|e| {
                 model_failed(format!(
                     "{e} (at t = {}, from the parameters and inputs as set)",
                     core.time
@@ -422,12 +422,19 @@ impl<M: Model> Instance<M> {
     }
 }
 
-/// Every Real the model computes (outputs, locals, calculated parameters) and its hidden
-/// state must be finite; the error names the first that is not. Inputs and parameters
-/// need no look: the setters only let finite values in. About 1 ns per variable.
-fn check_finite<M: Model>(model: &M) -> Result<(), String> {
+/// Every Real the model computes and its hidden state must be finite; the error names the
+/// first that is not. Inputs and parameters need no look: the setters only let finite
+/// values in. After initialization (`all`) calculated parameters and locals are checked
+/// too; after a step only the outputs and the hidden state, since nothing else changes
+/// there (and a calculated parameter's getter may compute, which would cost every step).
+fn check_finite<M: Model>(model: &M, all: bool) -> Result<(), String> {
     for v in M::VARIABLES {
-        if matches!(v.causality, Causality::Parameter | Causality::Input) {
+        let wanted = match v.causality {
+            Causality::Output => true,
+            Causality::Parameter | Causality::Input => false,
+            _ => all,
+        };
+        if !wanted {
             continue;
         }
         if let Access::Real(get, _) = v.access {
@@ -552,7 +559,7 @@ impl<M: Model> Slave for Instance<M> {
             .map_err(|e| model_failed(format!("fmi2DoStep at t = {t}: {e}")))?;
         self.core.time = t + h;
         self.core.outputs_stale = false;
-        check_finite(&self.core.model)
+        check_finite(&self.core.model, false)
             .map_err(|e| model_failed(format!("fmi2DoStep from t = {t} by h = {h}: {e}")))
     }
 

@@ -576,7 +576,7 @@ impl<P: MrPhysics> Mr<P> {
             .p
             .stiffness(&[0.0; 3], DEFLECTION_MAX, V_REL_MAX, self.i_max);
         let n = lambda * DESIGN_STEP / STEP_PER_STIFFNESS;
-        if !(n <= MAX_SUBSTEPS - 2.0) {
+        if n.is_nan() || n > MAX_SUBSTEPS - 2.0 {
             return Err(format!(
                 "parameters 'gamma' + |'beta'| = {:e} 1/m2: at |v_rel| = {V_REL_MAX} m/s (its \
                  declared maximum) the hysteresis changes at {lambda:.3e} 1/s and would need \

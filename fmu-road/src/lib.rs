@@ -382,7 +382,7 @@ impl Road {
             )
         };
         for (value, name) in terms {
-            if !(value.abs() <= limit) {
+            if value.is_nan() || value.abs() > limit {
                 return Err(format!(
                     "{name} = {value:e} {unit} at t = {t}: profile '{}' is exact (phase to \
                      1.5e-6 rad) only while |{name}| <= {limit:.3e} {unit}, 2^30 turns of its \
