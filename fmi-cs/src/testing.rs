@@ -911,6 +911,33 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
         unsafe { (lib.serialize)(inst.c, saved, small.as_mut_ptr().cast(), 4) },
         "too small",
     );
+    // A crafted state: a valid checksum over a payload no instance of ours wrote is still
+    // checked like parameters (issue 10), and refusing it changes nothing.
+    let guid = model_description::guid::<M>();
+    let core: crate::instance::Core<M> =
+        crate::state::deserialize(&guid, &bytes).expect("our own state decodes");
+    let mut crafted = core.clone();
+    crafted.time = f64::NAN;
+    let forged = crate::state::serialize(&guid, &crafted).expect("serializes");
+    expect_error(&inst, inst.deserialize(&forged).0, "FMU state refused");
+    if let Some((v, hi, set)) =
+        M::VARIABLES
+            .iter()
+            .find_map(|v| match (v.causality, &v.access, v.max) {
+                (Causality::Parameter, Access::Real(_, Some(set)), Some(hi)) => Some((v, hi, *set)),
+                _ => None,
+            })
+    {
+        let mut crafted = core.clone();
+        set(&mut crafted.model, hi.abs() * 2.0 + 1.0);
+        let forged = crate::state::serialize(&guid, &crafted).expect("serializes");
+        expect_error(&inst, inst.deserialize(&forged).0, v.name);
+    }
+    assert_eq!(
+        inst.set_state(saved),
+        fmi2OK,
+        "the instance is still usable"
+    );
     // A pointer that is no state of ours.
     let mut bogus = [0u64; 8];
     expect_error(
