@@ -648,7 +648,7 @@ macro_rules! mr_table {
     ($($own:expr),* $(,)?) => {
         &[
             $($own,)*
-            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x).min(0.0).max(100.0),
+            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x).min(0.0).max(1e6),
             Var::<Self>::parameter("tau", "s", "Time constant of the first-order lag of the coil current (0 = none)",
                 |m| m.tau, |m, x| m.tau = x).min(0.0).max(1.0),
             Var::<Self>::parameter("delay", "s", "Transport delay of the current: a command takes effect this long later (0 = none)",
@@ -736,7 +736,7 @@ impl Describe for MRDamper {
             "Shear-thinning velocity v0 of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.v0,
             |m, x| m.p.v0 = x
-        ).min(1e-6).max(100.0),
+        ).min(1e-6).max(1e6),
         Var::<Self>::parameter(
             "alpha_0",
             "N/m",
