@@ -440,8 +440,9 @@ pub type InputSignal = fn(f64) -> f64;
 
 /// What the conformance suite needs to know beyond the table.
 pub struct Fixture {
-    /// A parameter assignment that `initialize` must refuse, as (name, value as Real or
-    /// String); the suite checks that the refusal kills the instance until fmi2Reset.
+    /// A parameter assignment that `initialize` must refuse (set after `setup`), as (name,
+    /// value as Real or String); the suite checks that the refusal kills the instance
+    /// until fmi2Reset and that the message names the parameter.
     pub refused_by_initialize: Option<(&'static str, Value)>,
     /// Values to set before initialization so that the run is not trivially zero (e.g. a
     /// road profile, non-zero inputs).
@@ -964,12 +965,33 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
         t += 0.1;
     }
     assert_eq!(inst.step(1.0, 0.25), fmi2OK, "{}", inst.log.texts());
-    assert_eq!(
-        inst.step(1.25 + 1e-12, 1e-4),
-        fmi2OK,
-        "{}",
-        inst.log.texts()
-    );
+    // A few ulps off (an integer-nanosecond clock converted to seconds) is accepted ...
+    let t = 1.25 + 3.0 * f64::EPSILON;
+    assert_eq!(inst.step(t, 1e-4), fmi2OK, "{}", inst.log.texts());
+    // ... a microsecond off is not, nor is 1 s off at t = 1e8 s (a relative tolerance of
+    // 1e-9 accepted 0.1 s there; 1e8 rather than the issue's 1e9 s because the road's
+    // sine is exact only to 5e8 s and refuses a later start).
+    expect_error(&inst, inst.step(t + 1e-4 + 1e-6, 1e-4), "does not match");
+    let late = Instance::new(lib, &model_description::guid::<M>());
+    for (name, value) in &fixture.setup {
+        set_value::<M>(&late, name, value);
+    }
+    assert_eq!(late.setup(1e8, None), fmi2OK);
+    assert_eq!(late.enter_init(), fmi2OK);
+    assert_eq!(late.exit_init(), fmi2OK, "{}", late.log.texts());
+    expect_error(&late, late.step(1e8 + 0.1, 0.1), "does not match");
+    assert_eq!(late.step(1e8, 0.1), fmi2OK, "{}", late.log.texts());
+    // Points from a master accumulating t += h and from one computing t = k*h, taken in
+    // turn, both stay within the tolerance (h = 1/3 us is not representable exactly).
+    let acc = ready::<M>(lib, fixture);
+    let h = 1e-6 / 3.0;
+    let mut t_acc = 0.0;
+    for k in 0..2000u32 {
+        let t_mul = k as f64 * h;
+        let t = if k % 2 == 0 { t_acc } else { t_mul };
+        assert_eq!(acc.step(t, h), fmi2OK, "step {k}: {}", acc.log.texts());
+        t_acc = t + h;
+    }
 
     // A stop time is enforced.
     let inst = Instance::new(lib, &model_description::guid::<M>());
@@ -1029,7 +1051,7 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
         return;
     };
     // On top of the fixture's setup (the refused value may be one the set-up profile or
-    // mode uses).
+    // mode uses, or a cross-check of two parameters each within its declared range alone).
     let inst = Instance::new(lib, &model_description::guid::<M>());
     for (setup_name, setup_value) in fixture.setup.iter().chain([(*name, value.clone())].iter()) {
         assert_eq!(
@@ -1125,6 +1147,33 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
         &inst,
         unsafe { (lib.serialize)(inst.c, saved, small.as_mut_ptr().cast(), 4) },
         "too small",
+    );
+    // A crafted state: a valid checksum over a payload no instance of ours wrote is still
+    // checked like parameters (issue 10), and refusing it changes nothing.
+    let guid = model_description::guid::<M>();
+    let core: crate::instance::Core<M> =
+        crate::state::deserialize(&guid, &bytes).expect("our own state decodes");
+    let mut crafted = core.clone();
+    crafted.time = f64::NAN;
+    let forged = crate::state::serialize(&guid, &crafted).expect("serializes");
+    expect_error(&inst, inst.deserialize(&forged).0, "FMU state refused");
+    if let Some((v, hi, set)) =
+        M::VARIABLES
+            .iter()
+            .find_map(|v| match (v.causality, &v.access, v.max) {
+                (Causality::Parameter, Access::Real(_, Some(set)), Some(hi)) => Some((v, hi, *set)),
+                _ => None,
+            })
+    {
+        let mut crafted = core.clone();
+        set(&mut crafted.model, hi.abs() * 2.0 + 1.0);
+        let forged = crate::state::serialize(&guid, &crafted).expect("serializes");
+        expect_error(&inst, inst.deserialize(&forged).0, v.name);
+    }
+    assert_eq!(
+        inst.set_state(saved),
+        fmi2OK,
+        "the instance is still usable"
     );
     // A pointer that is no state of ours.
     let mut bogus = [0u64; 8];

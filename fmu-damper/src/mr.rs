@@ -32,6 +32,7 @@
 
 use crate::actuator::{Actuator, Segment};
 use crate::{finite, force_tolerance, rk4};
+use crate::{DEFLECTION_MAX, DESIGN_STEP, V_REL_MAX};
 use fmi_cs::{Describe, Model, Var};
 use serde::de::DeserializeOwned;
 use serde::{Deserialize, Serialize};
@@ -74,9 +75,9 @@ fn check_bouc_wen(a: f64, beta: f64, gamma: f64, n: f64) -> Result<(), String> {
         ));
     }
     // γ >= |β| makes the hysteresis loops dissipative and bounded (β + γ > 0).
-    if gamma < beta.abs() || gamma <= 0.0 {
+    if gamma < beta.abs() || gamma <= 0.0 || gamma + beta <= 0.0 {
         return Err(format!(
-            "parameter 'gamma' = {gamma}: must be > 0 and >= |beta| = {} for dissipative, bounded hysteresis",
+            "parameter 'gamma' = {gamma}: must be > 0, >= |beta| = {} and > -beta for dissipative, bounded hysteresis",
             beta.abs()
         ));
     }
@@ -100,6 +101,9 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
     fn rates(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> MrState;
     /// Bound on the magnitude of the Jacobian eigenvalues, for the sub-step size.
     fn stiffness(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64;
+    /// `γ + |β|` and the Bouc–Wen exponent `n`, for messages (the stiffness grows as
+    /// `(γ + |β|)^(1/n)` at a given velocity).
+    fn hysteresis_rate(&self) -> (f64, f64);
 }
 
 /// The Bouc–Wen MR damper of [Guglielmino 2008] (eqs. 7.6–7.8), after Lau and Liao (2005):
@@ -213,6 +217,10 @@ impl MrPhysics for BoucWen {
             .abs()
             .max(z_ultimate(self.a, self.beta, self.gamma, self.n));
         self.n * (self.gamma + self.beta.abs()) * abs_pow(z, self.n - 1.0) * v.abs()
+    }
+
+    fn hysteresis_rate(&self) -> (f64, f64) {
+        (self.gamma + self.beta.abs(), self.n)
     }
 }
 
@@ -355,12 +363,19 @@ impl MrPhysics for Spencer {
         (self.a * alpha + self.k0) / damping
             + self.n * (self.gamma + self.beta.abs()) * abs_pow(z, self.n - 1.0) * (v.abs() + ydot)
     }
+
+    fn hysteresis_rate(&self) -> (f64, f64) {
+        (self.gamma + self.beta.abs(), self.n)
+    }
 }
 
 /// RK4 stages per unit of `stiffness × step`: 0.5 keeps RK4 well inside its stability
 /// region and accurate on the hysteresis knee.
 const STEP_PER_STIFFNESS: f64 = 0.5;
-/// Cap on sub-steps per piece (reached only at absurd velocities; ~10 m/s for Spencer).
+/// Most RK4 sub-steps one communication step may take. Parameters that would need more
+/// at the largest accepted velocity and the design step are refused at initialization; a
+/// longer step that would need more is refused before any work ([`Model::check_step`]).
+/// The per-piece clamp below is then never reached.
 const MAX_SUBSTEPS: f64 = 20000.0;
 
 /// An MR damper FMU over one of the physics models.
@@ -524,11 +539,52 @@ impl<P: MrPhysics> Mr<P> {
         self.deflection = x0;
     }
 
+    /// RK4 sub-steps a step of `h` takes from the present state and inputs (an
+    /// estimate from above: the stiffness at the start of the step, plus one per piece
+    /// boundary the actuator may add).
+    fn substeps(&self, h: f64) -> f64 {
+        let lambda = self
+            .p
+            .stiffness(&self.state, self.deflection, self.v_rel, self.i_max);
+        (lambda * h / STEP_PER_STIFFNESS).ceil() + 2.0
+    }
+
+    /// Bounded work: a step the hysteresis cannot be followed through within
+    /// [`MAX_SUBSTEPS`] is refused, saying which step would work.
+    pub fn check_step(&self, h: f64) -> Result<(), String> {
+        let n = self.substeps(h);
+        if n <= MAX_SUBSTEPS {
+            return Ok(());
+        }
+        Err(format!(
+            "communicationStepSize {h} s would need {n:.0} RK4 sub-steps of the Bouc-Wen \
+             hysteresis at v_rel = {} m/s; at most {MAX_SUBSTEPS} are taken per step: use steps \
+             of at most {:.3e} s",
+            self.v_rel,
+            h * (MAX_SUBSTEPS - 2.0) / n
+        ))
+    }
+
     fn start(&mut self, start_time: f64) -> Result<(), String> {
         self.p.check()?;
         finite("i_max", self.i_max)?;
         if self.i_max < 0.0 {
             return Err(format!("parameter 'i_max' = {}: must be >= 0", self.i_max));
+        }
+        // The hysteresis must be followable at every accepted input with the design step.
+        let lambda = self
+            .p
+            .stiffness(&[0.0; 3], DEFLECTION_MAX, V_REL_MAX, self.i_max);
+        let n = lambda * DESIGN_STEP / STEP_PER_STIFFNESS;
+        if n.is_nan() || n > MAX_SUBSTEPS - 2.0 {
+            return Err(format!(
+                "parameters 'gamma' + |'beta'| = {:e} 1/m2: at |v_rel| = {V_REL_MAX} m/s (its \
+                 declared maximum) the hysteresis changes at {lambda:.3e} 1/s and would need \
+                 {n:.0} RK4 sub-steps per {DESIGN_STEP} s step, at most {MAX_SUBSTEPS} are taken; \
+                 use gamma + |beta| about {:.0}x smaller",
+                self.p.hysteresis_rate().0,
+                (n / (MAX_SUBSTEPS - 2.0)).powf(self.p.hysteresis_rate().1)
+            ));
         }
         self.actuator.configure(self.tau, self.delay, 0.0)?;
         self.state = [0.0; 3];
@@ -559,6 +615,9 @@ impl Model for MRDamper {
     fn initialize(&mut self, start_time: f64) -> Result<(), String> {
         self.start(start_time)
     }
+    fn check_step(&self, h: f64) -> Result<(), String> {
+        Mr::check_step(self, h)
+    }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.step(t, h);
         Ok(())
@@ -571,6 +630,9 @@ impl Model for MRDamper {
 impl Model for MRDamperSpencer {
     fn initialize(&mut self, start_time: f64) -> Result<(), String> {
         self.start(start_time)
+    }
+    fn check_step(&self, h: f64) -> Result<(), String> {
+        Mr::check_step(self, h)
     }
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
         self.step(t, h);
@@ -586,21 +648,20 @@ macro_rules! mr_table {
     ($($own:expr),* $(,)?) => {
         &[
             $($own,)*
-            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x)
-                .min(0.0),
+            Var::<Self>::parameter("i_max", "A", "Largest coil current the driver can supply", |m| m.i_max, |m, x| m.i_max = x).min(0.0).max(1e6),
             Var::<Self>::parameter("tau", "s", "Time constant of the first-order lag of the coil current (0 = none)",
-                |m| m.tau, |m, x| m.tau = x),
+                |m| m.tau, |m, x| m.tau = x).min(0.0).max(1.0),
             Var::<Self>::parameter("delay", "s", "Transport delay of the current: a command takes effect this long later (0 = none)",
-                |m| m.delay, |m, x| m.delay = x),
+                |m| m.delay, |m, x| m.delay = x).min(0.0).max(1.0),
             Var::<Self>::boolean_parameter("fail_safe",
                 "Hold the current at 0 A whatever the demand (passive MR damper)",
                 |m| m.fail_safe, |m, x| m.fail_safe = x),
             Var::<Self>::input("v_rel", "m/s", "Rate of deflection (positive = extension)",
-                |m| m.v_rel, |m, x| m.v_rel = x),
+                |m| m.v_rel, |m, x| m.v_rel = x).min(-crate::V_REL_MAX).max(crate::V_REL_MAX),
             Var::<Self>::input("deflection", "m", "z_body_corner - z_wheel from static equilibrium",
-                |m| m.deflection, |m, x| m.deflection = x),
+                |m| m.deflection, |m, x| m.deflection = x).min(-crate::DEFLECTION_MAX).max(crate::DEFLECTION_MAX),
             Var::<Self>::input("force_demand", "N", "Force on the body asked by the controller",
-                |m| m.force_demand, |m, x| m.force_demand = x),
+                |m| m.force_demand, |m, x| m.force_demand = x).min(-crate::FORCE_DEMAND_MAX).max(crate::FORCE_DEMAND_MAX),
             Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
                 .depends_on(&["v_rel", "deflection", "force_demand"]),
             Var::<Self>::output("current", "A", "Coil current now (after delay and lag)", |m| m.current)
@@ -646,85 +707,84 @@ impl Describe for MRDamper {
             "Bouc-Wen shape coefficient gamma of the hysteretic variable z (per square metre)",
             |m| m.p.gamma,
             |m, x| m.p.gamma = x
-        ),
+        ).min(0.0).max(1e12),
         Var::<Self>::parameter(
             "beta",
             "1/m2",
             "Bouc-Wen shape coefficient beta of the hysteretic variable z (per square metre)",
             |m| m.p.beta,
             |m, x| m.p.beta = x
-        ),
+        ).min(-1e12).max(1e12),
         Var::<Self>::parameter(
             "A",
             "",
             "Bouc-Wen coefficient A (dimensionless): initial rate dz/dx of the hysteretic variable",
             |m| m.p.a,
             |m, x| m.p.a = x
-        ),
+        ).min(1e-6).max(1e6),
         Var::<Self>::parameter(
             "n",
             "",
             "Bouc-Wen exponent n (dimensionless, >= 1): sharpness of the yield transition",
             |m| m.p.n,
             |m, x| m.p.n = x
-        )
-        .min(1.0),
+        ).min(1.0).max(10.0),
         Var::<Self>::parameter(
             "k",
             "N/m",
             "Spring (gas accumulator) stiffness: force per metre of deflection",
             |m| m.p.k,
             |m, x| m.p.k = x
-        ),
+        ).min(0.0).max(1e7),
         Var::<Self>::parameter(
             "p",
             "",
             "Shear-thinning exponent p (dimensionless) of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.p,
             |m, x| m.p.p = x
-        ),
+        ).min(1e-3).max(10.0),
         Var::<Self>::parameter(
             "v0",
             "m/s",
             "Shear-thinning velocity v0 of the viscous term C = a1*exp(-(|v|/v0)^p)",
             |m| m.p.v0,
             |m, x| m.p.v0 = x
-        ),
+        ).min(1e-6).max(1e6),
         Var::<Self>::parameter(
             "alpha_0",
             "N/m",
             "Hysteretic coefficient at 0 A: force per metre of the hysteretic variable z (a = alpha_0 + alpha_i*I)",
             |m| m.p.alpha_0,
             |m, x| m.p.alpha_0 = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "alpha_i",
             "N/(m.A)",
             "Increase of the hysteretic coefficient per ampere of coil current",
             |m| m.p.alpha_i,
             |m, x| m.p.alpha_i = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c_0",
             "N.s/m",
             "Viscous (post-yield) coefficient a1 at 0 A: force per m/s of v_rel (a1 = c_0 + c_i*I)",
             |m| m.p.c_0,
             |m, x| m.p.c_0 = x
-        ),
+        ).min(0.0).max(1e7),
         Var::<Self>::parameter(
             "c_i",
             "N.s/(m.A)",
             "Increase of the viscous coefficient a1 per ampere of coil current",
             |m| m.p.c_i,
             |m, x| m.p.c_i = x
-        ),
+        ).min(0.0).max(1e7),
         Var::<Self>::parameter(
             "f0",
             "N",
             "Constant offset force (0: the plant's static equilibrium already carries the static load)",
             |m| m.p.f0,
             |m, x| m.p.f0 = x
-        ),
+        ).min(-1e5).max(1e5),
     ];
 }
 
@@ -756,80 +816,79 @@ impl Describe for MRDamperSpencer {
             "Viscous coefficient c0 at 0 A (high-velocity damping): force per m/s",
             |m| m.p.c0_a,
             |m, x| m.p.c0_a = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c0_i",
             "N.s/(m.A)",
             "Increase of c0 per ampere of coil current",
             |m| m.p.c0_i,
             |m, x| m.p.c0_i = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "k0",
             "N/m",
             "Stiffness k0 (large-velocity stiffness): force per metre",
             |m| m.p.k0,
             |m, x| m.p.k0 = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c1_a",
             "N.s/m",
             "Viscous coefficient c1 at 0 A (roll-off at low velocity): force per m/s",
             |m| m.p.c1_a,
             |m, x| m.p.c1_a = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "c1_i",
             "N.s/(m.A)",
             "Increase of c1 per ampere of coil current",
             |m| m.p.c1_i,
             |m, x| m.p.c1_i = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "k1",
             "N/m",
             "Accumulator stiffness k1: force per metre of deflection",
             |m| m.p.k1,
             |m, x| m.p.k1 = x
-        ),
+        ).min(0.0).max(1e8),
         Var::<Self>::parameter(
             "alpha_a",
             "N/m",
             "Hysteretic coefficient alpha at 0 A: force per metre of the hysteretic variable z",
             |m| m.p.alpha_a,
             |m, x| m.p.alpha_a = x
-        ),
+        ).min(0.0).max(1e9),
         Var::<Self>::parameter(
             "alpha_i",
             "N/(m.A)",
             "Increase of alpha per ampere of coil current",
             |m| m.p.alpha_i,
             |m, x| m.p.alpha_i = x
-        ),
+        ).min(0.0).max(1e9),
         Var::<Self>::parameter(
             "gamma",
             "1/m2",
             "Bouc-Wen shape coefficient gamma of the hysteretic variable z (per square metre)",
             |m| m.p.gamma,
             |m, x| m.p.gamma = x
-        ),
+        ).min(0.0).max(1e12),
         Var::<Self>::parameter(
             "beta",
             "1/m2",
             "Bouc-Wen shape coefficient beta of the hysteretic variable z (per square metre)",
             |m| m.p.beta,
             |m, x| m.p.beta = x
-        ),
-        Var::<Self>::parameter("A", "", "Bouc-Wen coefficient A (dimensionless)", |m| m.p.a, |m, x| m.p.a = x),
-        Var::<Self>::parameter("n", "", "Bouc-Wen exponent n (dimensionless, >= 1)", |m| m.p.n, |m, x| m.p.n = x).min(1.0),
+        ).min(-1e12).max(1e12),
+        Var::<Self>::parameter("A", "", "Bouc-Wen coefficient A (dimensionless)", |m| m.p.a, |m, x| m.p.a = x).min(1e-6).max(1e6),
+        Var::<Self>::parameter("n", "", "Bouc-Wen exponent n (dimensionless, >= 1)", |m| m.p.n, |m, x| m.p.n = x).min(1.0).max(10.0),
         Var::<Self>::parameter(
             "force_scale",
             "",
             "Factor (dimensionless) on every force coefficient: scales the whole force, leaves the hysteresis shape unchanged",
             |m| m.p.force_scale,
             |m, x| m.p.force_scale = x
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
     ];
 }
 
@@ -1289,5 +1348,47 @@ mod tests {
             ..Default::default()
         };
         assert!(s.initialize(0.0).unwrap_err().contains("'k0'"));
+    }
+
+    /// Issue 10: stiff hysteresis is refused at initialization (naming gamma/beta), a
+    /// step that would need more than the sub-step bound is refused before any work, and
+    /// the defaults follow 1 ms steps at the largest accepted velocity.
+    #[test]
+    fn stiff_hysteresis_is_refused_and_work_is_bounded() {
+        let mut d = MRDamperSpencer::default();
+        d.initialize(0.0).unwrap();
+        d.v_rel = crate::V_REL_MAX;
+        d.deflection = crate::DEFLECTION_MAX;
+        d.check_step(1e-3).unwrap();
+        println!("Spencer at 10 m/s: {} sub-steps per ms", d.substeps(1e-3));
+        // Spencer beta = -3.63e6 (= -gamma: the hysteretic variable never saturates) at
+        // h = 0.1 went NaN: now refused at initialization.
+        let mut d = MRDamperSpencer::default();
+        d.p.beta = -3.63e6;
+        assert!(d.initialize(0.0).unwrap_err().contains("'gamma'"));
+        // A 0.1 s step at 2 m/s would need 4e4 sub-steps: refused with the step that works.
+        let mut d = MRDamperSpencer::default();
+        d.initialize(0.0).unwrap();
+        d.v_rel = 2.0;
+        let e = Mr::check_step(&d, 0.1).unwrap_err();
+        println!("{e}");
+        assert!(e.contains("use steps of at most"), "{e}");
+        d.check_step(1e-3).unwrap();
+        d.do_step(0.0, 1e-3).unwrap();
+        assert!(d.force.is_finite());
+        // gamma 10^4 x the published value is refused at initialization.
+        let mut d = MRDamperSpencer::default();
+        d.p.gamma = 3.63e10;
+        let e = d.initialize(0.0).unwrap_err();
+        println!("{e}");
+        assert!(e.contains("'gamma'"), "{e}");
+        // MRDamper n = 1e300 is refused.
+        let mut m = MRDamper::default();
+        m.p.n = 1e300;
+        assert!(m.initialize(0.0).is_err());
+        let mut m = MRDamper::default();
+        m.initialize(0.0).unwrap();
+        m.v_rel = crate::V_REL_MAX;
+        m.check_step(1e-3).unwrap();
     }
 }

@@ -85,7 +85,7 @@ impl Point {
 }
 
 /// A spring–damper (with optional friction, external force and unilateral contact).
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Element {
     pub upper: Point,
     pub lower: Point,
@@ -127,7 +127,7 @@ pub struct Inputs {
 }
 
 /// The assembled mechanical system of one vehicle.
-#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Mech {
     pub n: usize,
     pub ne: usize,
@@ -503,6 +503,64 @@ impl Mech {
             *x = 0.0;
         }
         f
+    }
+
+    /// The stiffest damping matrix the motion can see: the larger of bound and rebound
+    /// damping plus the friction's slope at v = 0, `F_r/v_eps`.
+    pub fn damping_bound(&self) -> [[f64; NMAX]; NMAX] {
+        self.assemble(|e| e.c_bound.max(e.c_rebound) + e.friction / self.v_eps)
+    }
+
+    /// A bound on the magnitude of every eigenvalue of the linearized motion
+    /// `M q̈ + C q̇ + K q = 0` [1/s], and the DOF that dominates it.
+    ///
+    /// For a mode with Rayleigh quotients `m, c, k` of M, C, K, `λ = (−c ± √(c² − 4mk))/2m`:
+    /// an oscillating mode has `|λ| = √(k/m) ≤ ω_max` (highest undamped natural frequency),
+    /// an overdamped one `|λ| < c/m ≤ ρ_C` (largest eigenvalue of `M^-½ C M^-½`). So
+    /// `|λ| ≤ max(ω_max, ρ_C)`. C takes the larger of bound and rebound damping and the
+    /// smoothed friction's slope `F_r/v_eps` (its stiffest point, at v = 0). Returns
+    /// `(bound, dof, damping_dominated)`; the DOF is the one whose own diagonal rate
+    /// `max(√(K_ii/m_i), C_ii/m_i)` is largest (the mass to change to slow that motion).
+    pub fn rate_bound(&self) -> (f64, usize, bool) {
+        let n = self.n;
+        let k = self.stiffness();
+        let c = self.damping_bound();
+        let a = DMatrix::from_fn(n, n, |i, j| c[i][j] / (self.mass[i] * self.mass[j]).sqrt());
+        // A NaN (from an overflowing product) counts as infinitely fast: f64::max would
+        // drop it.
+        let worst = |m: f64, x: f64| {
+            if x.is_nan() || m.is_nan() {
+                f64::INFINITY
+            } else {
+                m.max(x)
+            }
+        };
+        // Not finite, or no convergence: infinitely fast (the diagonal rates below still
+        // name the DOF).
+        let rho_c = if a.iter().all(|x| x.is_finite()) {
+            a.try_symmetric_eigen(f64::EPSILON, 10_000)
+                .map_or(f64::INFINITY, |e| {
+                    e.eigenvalues.iter().fold(0.0_f64, |m, x| worst(m, x.abs()))
+                })
+        } else {
+            f64::INFINITY
+        };
+        let omega_max = 2.0
+            * std::f64::consts::PI
+            * self.natural_frequencies()[..n]
+                .iter()
+                .fold(0.0_f64, |m, x| worst(m, *x));
+        let (mut dof, mut fastest, mut damped) = (0, -1.0, false);
+        for i in 0..n {
+            let (wk, wc) = ((k[i][i] / self.mass[i]).sqrt(), c[i][i] / self.mass[i]);
+            let w = worst(wk, wc);
+            if w > fastest {
+                (dof, fastest, damped) = (i, w, wc > wk);
+            }
+        }
+        // The diagonal rates are Rayleigh quotients, so never above the bound; they only
+        // matter when the eigenvalues could not be computed.
+        (worst(worst(omega_max, rho_c), fastest), dof, damped)
     }
 
     /// Complex frequency response of the DOFs to a unit sinusoidal height of road input

@@ -213,6 +213,10 @@ impl Default for Road {
     }
 }
 
+/// Largest phase, in turns, the harmonic and sine profiles evaluate (see
+/// `Road::check_domain`).
+pub const MAX_PHASE_TURNS: f64 = (1u64 << 30) as f64;
+
 /// `Err("parameter 'name' = value: why")` unless `ok`.
 fn check(ok: bool, name: &str, value: impl std::fmt::Display, why: &str) -> Result<(), String> {
     if ok {
@@ -439,6 +443,63 @@ impl Road {
         ))
     }
 
+    /// Is the road exact at time `t`? Harmonic and sine profiles evaluate a phase
+    /// `f·s + φ` in turns from a coordinate `s` (distance `x = speed·t − offset`, or local
+    /// time `τ = t − offset/speed − t_start`) that is itself a sum of terms. Each rounding
+    /// costs at most ε·(largest term)·f turns, so while every term stays below
+    /// `MAX_PHASE_TURNS / f_max` the phase is right to `2π·2^30·ε ≈ 1.5e-6` rad, i.e. the
+    /// height to 1.5e-6 of its amplitude (and the exact quarter-turn reduction of
+    /// `sin_cos_turns`, valid to 2^49 turns, is far inside). Beyond that the road refuses
+    /// rather than return garbage (at offset −5e15 m the old road returned 3e4 m).
+    fn check_domain(&self, t: f64) -> Result<(), String> {
+        let sig = &self.signal;
+        let (f_max, spatial) = match &sig.profile {
+            Profile::SpatialHarmonics { .. } => (self.n_max, true),
+            Profile::TimeHarmonics { .. } => (self.noise_bandwidth, false),
+            Profile::Sine { f, .. } => (*f, false),
+            Profile::Sweep { f0, f1, .. } => (f0.max(*f1), false),
+            _ => return Ok(()),
+        };
+        let limit = MAX_PHASE_TURNS / f_max;
+        let (terms, unit, what): ([(f64, &str); 3], &str, &str) = if spatial {
+            (
+                [
+                    (sig.speed * t, "speed*t"),
+                    (sig.offset, "offset"),
+                    (self.x, "x"),
+                ],
+                "m",
+                "highest spatial frequency random.n_max",
+            )
+        } else {
+            let delay = if sig.speed > 0.0 {
+                sig.offset / sig.speed
+            } else {
+                0.0
+            };
+            (
+                [
+                    (t, "time t"),
+                    (delay, "offset/speed"),
+                    (self.t_start, "t_start"),
+                ],
+                "s",
+                "highest frequency",
+            )
+        };
+        for (value, name) in terms {
+            if value.is_nan() || value.abs() > limit {
+                return Err(format!(
+                    "{name} = {value:e} {unit} at t = {t}: profile '{}' is exact (phase to \
+                     1.5e-6 rad) only while |{name}| <= {limit:.3e} {unit}, 2^30 turns of its \
+                     {what} {f_max} (shorten the run, or lower the frequency)",
+                    PROFILE.item(self.profile).map_or("?", |it| it.name)
+                ));
+            }
+        }
+        Ok(())
+    }
+
     fn set_outputs(&mut self, t: f64) {
         let (z, dz) = self.signal.advance(t);
         self.z_road = z;
@@ -489,8 +550,7 @@ impl Describe for Road {
             "Vehicle speed (>= 0); 0 = standing / shaker rig (time profiles use tau = t)",
             |m| m.speed,
             |m, x| m.speed = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "offset",
             "m",
@@ -498,7 +558,7 @@ impl Describe for Road {
              speed*t - offset (time profiles delayed by offset/speed); flat lead-in for x < 0",
             |m| m.offset,
             |m, x| m.offset = x,
-        ),
+        ).min(-1e6).max(1e6),
         Var::<Self>::integer_parameter(
             "seed",
             "Random seed of the iso8608, iso8608_filter, wong and noise profiles (same seed = same road)",
@@ -519,16 +579,14 @@ impl Describe for Road {
              iso8608_filter",
             |m| m.n_min,
             |m, x| m.n_min = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(100.0),
         Var::<Self>::parameter(
             "random.n_max",
             "1/m",
             "Highest spatial frequency [cycles/m] of iso8608/wong",
             |m| m.n_max,
             |m, x| m.n_max = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(100.0),
         Var::<Self>::parameter(
             "random.fade_in",
             "m",
@@ -536,7 +594,8 @@ impl Describe for Road {
             |m| m.fade_in,
             |m, x| m.fade_in = x,
         )
-        .min(0.0),
+        .min(0.0)
+        .max(1e5),
         Var::<Self>::selector_parameter(
             "iso8608.class",
             &ISO_CLASS,
@@ -558,107 +617,98 @@ impl Describe for Road {
              Csp in the unit that makes S so); smooth highway 4.8e-7, highway with gravel 4.4e-6",
             |m| m.wong_csp,
             |m, x| m.wong_csp = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1.0),
         Var::<Self>::parameter(
             "wong.N",
             "",
             "Exponent N (dimensionless) of the Wong road PSD (2.1 for both highway surfaces)",
             |m| m.wong_n,
             |m, x| m.wong_n = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(10.0),
         Var::<Self>::parameter(
             "bump.height",
             "m",
             "Height of the bump or depth of the pothole (> 0)",
             |m| m.bump_height,
             |m, x| m.bump_height = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(10.0),
         Var::<Self>::parameter(
             "bump.width",
             "m",
             "Length of the bump or pothole along the road",
             |m| m.bump_width,
             |m, x| m.bump_width = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e4),
         Var::<Self>::parameter(
             "bump.start",
             "m",
             "Road distance where the bump/pothole begins",
             |m| m.bump_start,
             |m, x| m.bump_start = x,
-        ),
+        ).min(-1e6).max(1e6),
         Var::<Self>::parameter(
             "t_start",
             "s",
             "Start of sine/step/sweep/pulse/noise in the wheel's local time tau",
             |m| m.t_start,
             |m, x| m.t_start = x,
-        ),
+        ).min(-1e6).max(1e6),
         Var::<Self>::parameter(
             "sine.amplitude",
             "m",
             "Sine amplitude: z = A sin(2 pi f tau)",
             |m| m.sine_amplitude,
             |m, x| m.sine_amplitude = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "sine.frequency",
             "Hz",
             "Sine frequency (in time)",
             |m| m.sine_frequency,
             |m, x| m.sine_frequency = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "step.height",
             "m",
             "Step height",
             |m| m.step_height,
             |m, x| m.step_height = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "step.rise_time",
             "s",
             "Duration of the half-cosine edge of the step (0 = ideal step, dz_road = 0)",
             |m| m.step_rise_time,
             |m, x| m.step_rise_time = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "sweep.amplitude",
             "m",
             "Swept-sine amplitude",
             |m| m.sweep_amplitude,
             |m, x| m.sweep_amplitude = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "sweep.f0",
             "Hz",
             "Sweep start frequency",
             |m| m.sweep_f0,
             |m, x| m.sweep_f0 = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "sweep.f1",
             "Hz",
             "Sweep end frequency (> f0); the signal continues at f1 after the sweep",
             |m| m.sweep_f1,
             |m, x| m.sweep_f1 = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "sweep.duration",
             "s",
             "Sweep duration",
             |m| m.sweep_duration,
             |m, x| m.sweep_duration = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e6),
         Var::<Self>::boolean_parameter(
             "sweep.log",
             "true: logarithmic (exponential) sweep, equal time per octave; false: linear",
@@ -671,39 +721,35 @@ impl Describe for Road {
             "Height of the raised-cosine pulse h(1 - cos(2 pi tau/D))/2",
             |m| m.pulse_height,
             |m, x| m.pulse_height = x,
-        ),
+        ).min(-10.0).max(10.0),
         Var::<Self>::parameter(
             "pulse.duration",
             "s",
             "Duration D of the pulse",
             |m| m.pulse_duration,
             |m, x| m.pulse_duration = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "noise.rms",
             "m",
             "RMS of the band-limited white noise (flat PSD over 0..bandwidth)",
             |m| m.noise_rms,
             |m, x| m.noise_rms = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(10.0),
         Var::<Self>::parameter(
             "noise.bandwidth",
             "Hz",
             "Upper frequency of the band-limited white noise",
             |m| m.noise_bandwidth,
             |m, x| m.noise_bandwidth = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::parameter(
             "noise.fade_in",
             "s",
             "Half-cosine fade-in duration of the noise (0 = none)",
             |m| m.noise_fade_in,
             |m, x| m.noise_fade_in = x,
-        )
-        .min(0.0),
+        ).min(0.0).max(1e3),
         Var::<Self>::calculated_parameter(
             "rms_design",
             "m",
@@ -737,11 +783,15 @@ impl Model for Road {
         self.signal = signal;
         self.gd_n0 = gd_n0;
         self.rms_design = rms;
+        self.x = self.signal.x(start_time);
+        self.check_domain(start_time)?;
         self.set_outputs(start_time);
         Ok(())
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Result<(), String> {
+        self.x = self.signal.x(t + h);
+        self.check_domain(t + h)?;
         self.signal.step_filter(t, h);
         self.set_outputs(t + h);
         Ok(())
