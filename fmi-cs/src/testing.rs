@@ -887,6 +887,41 @@ fn physical_bound(unit: &str) -> f64 {
     }
 }
 
+/// One step of `h` from `t`, or, where the model refuses it as more work than one step may
+/// take (issue: bounded work per doStep; the message then says "use steps of at most X s"),
+/// the same interval in the advised steps. Any other refusal fails the test; so does a
+/// bounded-work refusal of a step below 0.1 s, or an advice that does not work.
+fn step_or_split(inst: &Instance, t: f64, h: f64, mut before_each: impl FnMut(f64)) -> f64 {
+    before_each(t);
+    let status = inst.step(t, h);
+    if status == fmi2OK {
+        return t + h;
+    }
+    let log = inst.log.texts();
+    let advice = log
+        .split("use steps of at most ")
+        .nth(1)
+        .and_then(|rest| rest.split_whitespace().next())
+        .and_then(|x| x.parse::<f64>().ok());
+    let Some(limit) = advice.filter(|&l| h >= 0.1 && l > 0.0 && l < h) else {
+        panic!("h = {h:e} at t = {t}: status {status}: {log}");
+    };
+    let n = (h / limit).ceil() as usize + 1;
+    let mut tt = t;
+    for _ in 0..n {
+        before_each(tt);
+        let hh = h / n as f64;
+        assert_eq!(
+            inst.step(tt, hh),
+            fmi2OK,
+            "advised step {hh:e}: {}",
+            inst.log.texts()
+        );
+        tt += hh;
+    }
+    tt
+}
+
 /// Every step size h > 0, from 1e-12 s to 1 s, gives finite outputs within physical
 /// bounds: a sweep of fixed steps per decade, then a seeded random (log-uniform) mix,
 /// through the C ABI with the fixture's inputs driven. A master's tiny last step before
@@ -925,9 +960,7 @@ pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
             t += 1e-3;
         }
         for _ in 0..10 {
-            drive(&inst, t);
-            assert_eq!(inst.step(t, h), fmi2OK, "h = {h:e}: {}", inst.log.texts());
-            t += h;
+            t = step_or_split(&inst, t, h, |tt| drive(&inst, tt));
             check(&inst, t, h);
         }
     }
@@ -944,9 +977,7 @@ pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
     let mut t = 0.0;
     for _ in 0..300 {
         let h = 10f64.powf(-12.0 + 12.0 * uniform());
-        drive(&inst, t);
-        assert_eq!(inst.step(t, h), fmi2OK, "h = {h:e}: {}", inst.log.texts());
-        t += h;
+        t = step_or_split(&inst, t, h, |tt| drive(&inst, tt));
         check(&inst, t, h);
     }
 }
