@@ -159,11 +159,13 @@ impl Plant {
         mech.lift_off = self.lift_off;
         mech.v_eps = self.v_eps;
         mech.solve_static()?;
+        // The stability check first: where the motion is too fast (or not computable) it
+        // names the parameter to change.
+        self.dt_stable = stable_substep(&mech, inertia)?;
         self.f_nat = mech.natural_frequencies();
         if !self.f_nat.iter().all(|f| f.is_finite()) {
             return Err("the natural frequencies of the linear model could not be computed".into());
         }
-        self.dt_stable = stable_substep(&mech, inertia)?;
         self.mech = mech;
         self.nc = corners.len();
         self.corners[..corners.len()].copy_from_slice(corners);
