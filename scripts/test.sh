@@ -20,5 +20,7 @@ cargo test --workspace --release
 # darwin64 (two more std builds, checked only: it cannot run here) is left to release.sh to
 # keep CI well under 20 minutes; every other platform must build.
 FMU_PLATFORMS=linux64,win64,aarch64-linux cargo run --release -p packaging -- --all-platforms
+# The SSPs exactly as the release writes them (tests/test_ssp_dist.py reads every one).
+"$COSIM" --dist dist ssp >/dev/null
 bash scripts/test-foreign.sh
 FMU_CROSS_TESTS=1 "$PYTHON" -m pytest tests -q
