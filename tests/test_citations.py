@@ -31,7 +31,7 @@ def product_texts():
         for path in sorted(ROOT.glob(pattern)):
             if path.suffix == ".ssp":
                 with zipfile.ZipFile(path) as z:
-                    yield path, "\n".join(z.read(n).decode() for n in z.namelist() if n.endswith((".ssd", ".xml")))
+                    yield path, html.unescape("\n".join(z.read(n).decode() for n in z.namelist() if n.endswith((".ssd", ".xml"))))
             elif path.name != "test_citations.py":
                 yield path, path.read_text()
     for fmu in FMUS:

@@ -16,9 +16,9 @@ import zipfile
 import fmpy
 import numpy as np
 
-from . import master
+from . import master, ssp
 
-ROOT = pathlib.Path(__file__).resolve().parents[2]
+ROOT = pathlib.Path(__file__).resolve().parents[3]  # cosim/src/cosim/driver.py -> the repository
 EXTENSIONS = {"linux64": "so", "win64": "dll"}
 TYPE_CODES = {"Real": "R", "Integer": "I", "Boolean": "B", "String": "S"}
 
@@ -28,6 +28,8 @@ def _wine_path(path):
 
 
 def _value(v, value):
+    # A selector may be given by its item name: its number, as the SSP writer stores it.
+    value = ssp.parameter_value(v, value) if v.type in ("Real", "Integer", "Boolean") else value
     if v.type == "Boolean":
         return "1" if value in (True, 1, "true", "1") else "0"
     if v.type == "Real":
