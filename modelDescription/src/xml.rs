@@ -102,7 +102,8 @@ struct BaseUnit {
     rad: i32,
 }
 
-fn is_zero(x: &i32) -> bool {
+/// Shared with the FMI 3.0 writer: the same names in both standards.
+pub(crate) fn is_zero(x: &i32) -> bool {
     *x == 0
 }
 
@@ -218,7 +219,8 @@ struct Unknown {
     dependencies: Option<String>,
 }
 
-fn causality_name(c: Causality) -> &'static str {
+/// Shared with the FMI 3.0 writer: the same names in both standards.
+pub(crate) fn causality_name(c: Causality) -> &'static str {
     match c {
         Causality::Parameter => "parameter",
         Causality::CalculatedParameter => "calculatedParameter",
@@ -228,7 +230,8 @@ fn causality_name(c: Causality) -> &'static str {
     }
 }
 
-fn variability_name(v: Variability) -> &'static str {
+/// Shared with the FMI 3.0 writer: the same names in both standards.
+pub(crate) fn variability_name(v: Variability) -> &'static str {
     match v {
         Variability::Constant => "constant",
         Variability::Fixed => "fixed",
@@ -238,7 +241,8 @@ fn variability_name(v: Variability) -> &'static str {
     }
 }
 
-fn initial_name(i: Initial) -> &'static str {
+/// Shared with the FMI 3.0 writer: the same names in both standards.
+pub(crate) fn initial_name(i: Initial) -> &'static str {
     match i {
         Initial::Exact => "exact",
         Initial::Approx => "approx",

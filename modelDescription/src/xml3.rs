@@ -7,9 +7,10 @@
 //! FMI 3.0, display units beside each unit, and selectors as true Enumerations (an
 //! `EnumerationType` per selector; FMI 2.0 keeps them Integers, see `Selector`).
 
+use crate::xml::{causality_name, initial_name, is_zero, variability_name};
 use crate::{
-    format_real, units, Access, Causality, Describe, Fmi3Type, Initial, Var, Variability,
-    GENERATOR, LOG_CATEGORIES,
+    format_real, units, Access, Causality, Describe, Fmi3Type, Initial, Var, GENERATOR,
+    LOG_CATEGORIES,
 };
 use serde::Serialize;
 
@@ -118,10 +119,6 @@ struct DisplayUnit {
     name: &'static str,
     #[serde(rename = "@factor")]
     factor: String,
-}
-
-fn is_zero(x: &i32) -> bool {
-    *x == 0
 }
 
 /// One `EnumerationType` per selector: its items with the values the Integer of FMI 2.0
@@ -282,34 +279,6 @@ struct Dependencies {
     value_reference: u32,
     #[serde(rename = "@dependencies", skip_serializing_if = "Option::is_none")]
     dependencies: Option<String>,
-}
-
-fn causality_name(c: Causality) -> &'static str {
-    match c {
-        Causality::Parameter => "parameter",
-        Causality::CalculatedParameter => "calculatedParameter",
-        Causality::Input => "input",
-        Causality::Output => "output",
-        Causality::Local => "local",
-    }
-}
-
-fn variability_name(v: Variability) -> &'static str {
-    match v {
-        Variability::Constant => "constant",
-        Variability::Fixed => "fixed",
-        Variability::Tunable => "tunable",
-        Variability::Discrete => "discrete",
-        Variability::Continuous => "continuous",
-    }
-}
-
-fn initial_name(i: Initial) -> &'static str {
-    match i {
-        Initial::Exact => "exact",
-        Initial::Approx => "approx",
-        Initial::Calculated => "calculated",
-    }
 }
 
 /// The value reference of the independent variable `time`, which only FMI 3.0 declares:
