@@ -31,6 +31,8 @@ step "cargo test" cargo test --workspace --release
 # keep CI well under 20 minutes; every other platform must build.
 step "packaging" env FMU_PLATFORMS=linux64,win64,aarch64-linux \
   cargo run --release -p packaging -- --all-platforms
+# rust-fmi's model-description reader on every shipped description (built by cargo test).
+step "fmi-schema" cargo test --release -q -p packaging --test fmi_schema -- --ignored
 # The SSPs exactly as the release writes them (tests/test_ssp_dist.py reads every one).
 write_ssps() { "$COSIM" --dist dist ssp >/dev/null; }
 step "SSPs" write_ssps

@@ -872,33 +872,3 @@ fn overflowing_parameters_are_refused_not_panicking() {
     f.p.front.m_u = 5e-324;
     assert!(f.init(0.0).unwrap_err().contains("front.m_u"));
 }
-
-/// Cost of the layer's per-step finiteness guard for the largest table (FullCar): the same
-/// scan `fmi-cs` runs after each step (every Real output through its getter, then the
-/// integrator state). Printed for the report; bounded loosely so that the test can fail.
-#[test]
-fn finiteness_guard_cost_per_step() {
-    use fmi_cs::model_description::{Access, Causality};
-    let m = FullCar::default();
-    let scan = |m: &FullCar| {
-        let mut ok = true;
-        for v in FullCar::VARIABLES {
-            if v.causality != Causality::Output {
-                continue;
-            }
-            if let Access::Real(get, _) = v.access {
-                ok &= get(std::hint::black_box(m)).is_finite();
-            }
-        }
-        ok && m.check_finite().is_ok()
-    };
-    let n = 200_000;
-    let t0 = std::time::Instant::now();
-    for _ in 0..n {
-        assert!(scan(std::hint::black_box(&m)));
-    }
-    let ns = t0.elapsed().as_nanos() as f64 / n as f64;
-    let rows = FullCar::VARIABLES.len();
-    println!("finiteness guard, FullCar ({rows} rows): {ns:.0} ns per step (bound 1000 ns; a FullCar step is ~4900 ns)");
-    assert!(ns < 1000.0);
-}

@@ -3,7 +3,7 @@
  * Rust's standard library gets its random seeds from ProcessPrng (bcryptprimitives.dll,
  * Windows 10 and later); Wine 8 does not export it, so a DLL built by Rust fails to load
  * there. This shim forwards to RtlGenRandom (advapi32's SystemFunction036), which Wine has.
- * It is used by packaging's GUID check and by the tests; it never goes into an FMU. */
+ * It is used by packaging's instantiation check and by the tests; it never goes into an FMU. */
 #include <windows.h>
 
 BOOLEAN WINAPI SystemFunction036(PVOID buffer, ULONG length);

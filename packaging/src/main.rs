@@ -11,7 +11,7 @@
 
 use packaging::binary_check::{check_slices, inspect};
 use packaging::platforms::{build_shipped, toolchain, Platform, Runner, PLATFORMS};
-use packaging::runners::foreign_guid_check;
+use packaging::runners::foreign_instantiate_check;
 use packaging::*;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -97,6 +97,10 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
             continue;
         }
         let guids: Vec<&str> = models.iter().map(|m| m.guid.as_str()).collect();
+        let tokens: Vec<&str> = models
+            .iter()
+            .map(|m| m.instantiation_token.as_str())
+            .collect();
         let mut binaries = Vec::new();
         for b in &built {
             let path = b.dir.join(b.platform.library_file_name(krate));
@@ -126,7 +130,7 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
                         .compiler
                         .as_ref()
                         .expect("cross platforms have a compiler");
-                    foreign_guid_check(&root, b.platform, compiler, &path, &guids)?;
+                    foreign_instantiate_check(&root, b.platform, compiler, &path, &guids, &tokens)?;
                 }
                 Runner::None => {}
             }

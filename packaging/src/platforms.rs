@@ -39,7 +39,7 @@ pub struct Platform {
     /// Libraries the shipped binary may need (compared case-insensitively: Windows DLL
     /// names are). Windows API sets (`api-ms-win-*`) are system libraries too.
     pub system_libraries: &'static [&'static str],
-    /// How the binary can be run here for the GUID check: natively, under Wine or qemu.
+    /// How the binary can be run here for the instantiation check: natively, under Wine or qemu.
     pub runner: Runner,
 }
 

@@ -1,12 +1,13 @@
 //! Running a binary of another platform on this machine: Wine for Windows, qemu-user for
-//! aarch64 Linux. Packaging uses it for the GUID check of binaries it cannot load itself;
+//! aarch64 Linux. Packaging uses it for the identity check (FMI 2.0 GUID, FMI 3.0
+//! instantiation token) of binaries it cannot load itself;
 //! the tests use the same environment (see `scripts/cross-env.sh`).
 
 use crate::platforms::{Platform, Runner};
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-/// Sources compiled for the foreign platform: the GUID check and the Wine 8 shim.
+/// Sources compiled for the foreign platform: the instantiation check and the Wine 8 shim.
 fn source(name: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR"))
         .join("runners")
@@ -49,7 +50,7 @@ pub fn runner_program(platform: &Platform) -> Result<&'static str, String> {
         Ok(program)
     } else {
         Err(format!(
-            "no {program} to run the GUID check (apt-get install {package})"
+            "no {program} to run the instantiation check (apt-get install {package})"
         ))
     }
 }
@@ -113,44 +114,50 @@ pub fn prepare_runner(root: &Path, platform: &Platform, compiler: &Path) -> Resu
     Ok(())
 }
 
-/// `fmi2Instantiate` of the library at `library` accepts every GUID, run under the
-/// platform's runner. The helper programs are compiled first with the platform's C compiler.
-pub fn foreign_guid_check(
+/// The library at `library` accepts every model it carries, run under the platform's
+/// runner: `fmi2Instantiate` with each GUID and `fmi3InstantiateCoSimulation` with each
+/// instantiation token. The helper programs are compiled first with the platform's C compiler.
+pub fn foreign_instantiate_check(
     root: &Path,
     platform: &Platform,
     compiler: &Path,
     library: &Path,
     guids: &[&str],
+    tokens: &[&str],
 ) -> Result<(), String> {
     let dir = tools_dir(root, platform);
     std::fs::create_dir_all(&dir).map_err(|e| e.to_string())?;
     let compiler = compiler.to_string_lossy();
     let exe = dir.join(if platform.runner == Runner::Wine {
-        "guid_check.exe"
+        "instantiate_check.exe"
     } else {
-        "guid_check"
+        "instantiate_check"
     });
     let dl: &[&str] = if platform.runner == Runner::Wine {
         &[]
     } else {
         &["-ldl"]
     };
-    compile(&compiler, dl, &exe, &source("guid_check.c"))?;
+    compile(&compiler, dl, &exe, &source("instantiate_check.c"))?;
     prepare_runner(root, platform, Path::new(&*compiler))?;
     let library = match platform.runner {
         Runner::Wine => windows_path(library),
         _ => library.display().to_string(),
     };
+    let identities = guids
+        .iter()
+        .map(|g| format!("fmi2:{g}"))
+        .chain(tokens.iter().map(|t| format!("fmi3:{t}")));
     let output = foreign_command(root, platform, &exe)?
         .arg(&library)
-        .args(guids)
+        .args(identities)
         .output()
         .map_err(|e| e.to_string())?;
     if output.status.success() {
         Ok(())
     } else {
         Err(format!(
-            "{}: GUID check under {:?} failed ({}): {}",
+            "{}: instantiation check under {:?} failed ({}): {}",
             library,
             platform.runner,
             output.status,
