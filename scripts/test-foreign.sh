@@ -18,6 +18,6 @@ for platform in win64 aarch64-linux; do
   FMI_CS_TEST_LIBRARY_DIR="$dir" cross "$platform" test "${crates[@]}" --test conformance
   echo "conformance suite on the shipped $platform binaries: passed in $(( $(date +%s) - started )) s"
 done
-driver=(-p fmi-cs --features testing --example cosim_driver)
+driver=(-p fmi-cs-testing --example cosim_driver)
 nice cargo build --release -q "${driver[@]}"
 cross win64 build -q "${driver[@]}"

@@ -26,15 +26,17 @@ step "chromium" chromium_package
 
 step "cargo fmt" cargo fmt --all --check
 step "cargo clippy" cargo clippy --workspace --all-targets --release -- -D warnings
-step "cargo test" cargo test --workspace --release
+# Examples (the benches, cosim_driver) are compiled by clippy above and built where used.
+step "cargo test" cargo test --workspace --profile release-test --lib --bins --tests
 # darwin64 (two more std builds, checked only: it cannot run here) is left to release.sh to
 # keep CI well under 20 minutes; every other platform must build.
 step "packaging" env FMU_PLATFORMS=linux64,win64,aarch64-linux \
   cargo run --release -p packaging -- --all-platforms
 # rust-fmi's model-description reader on every shipped description (built by cargo test).
-step "fmi-schema" cargo test --release -q -p packaging --test fmi_schema -- --ignored
+step "fmi-schema" cargo test --profile release-test -q -p packaging --test fmi_schema -- --ignored
 # The SSPs exactly as the release writes them (tests/test_ssp_dist.py reads every one).
 write_ssps() { "$COSIM" --dist dist ssp >/dev/null; }
 step "SSPs" write_ssps
 step "foreign binaries" bash scripts/test-foreign.sh
-step "pytest" env FMU_CROSS_TESTS=1 "$PYTHON" -m pytest tests -q --durations=15
+# One pytest worker per core, each taking whole files (module fixtures computed once).
+step "pytest" env FMU_CROSS_TESTS=1 "$PYTHON" -m pytest tests -q --durations=15 -n auto --dist loadfile

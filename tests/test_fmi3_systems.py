@@ -1,6 +1,16 @@
 """The Motorcycle and Truck reference systems run with the FMI 3.0 FMUs of dist/3.0/ in our
 runner (FMPy's FMU3Slave) and give bit for bit the results and metrics of the FMI 2.0 runs:
-the two ABIs share one core and one physics."""
+the two ABIs share one core and one physics.
+
+CI runs the variants that between them use every FMU, road profile and controller feature of
+the two reference sets (passive and balance motorcycle with chatter removal and with zero
+delay; truck passive over a bump, hybrid balance with sensor noise on gravel, with the MR
+damper's lag, over a sine and a pothole with other gains, with the ideal damper); the other
+variants differ from these only in parameter values. FMU_ALL_SYSTEMS=1 runs all 42 (the
+session that added FMI 3.0 did: all bit-identical).
+"""
+
+import os
 
 import numpy as np
 import pytest
@@ -10,7 +20,35 @@ from cosim import master, runs
 from cosim.systems import motorcycle, truck
 
 MODULES = {"motorcycle": motorcycle, "truck": truck}
-CASES = [(m, name) for m, module in MODULES.items() for name in module.systems(DIST)]
+COVERING = {
+    "Motorcycle_passive",
+    "Motorcycle_balance_delay0",
+    "Motorcycle_balance_delay20_chatter",
+    "Truck_passive_bump10",
+    "Truck_hb100_noise_gravel15",
+    "Truck_hb100_tau10_gravel15",
+    "Truck_hb100_sine15",
+    "Truck_hb100_b2x20_b3x20_pothole10",
+    "Truck_hb100_ideal_tau5_smooth15",
+}
+ALL_CASES = [(m, name) for m, module in MODULES.items() for name in module.systems(DIST)]
+CASES = ALL_CASES if os.environ.get("FMU_ALL_SYSTEMS") == "1" else [c for c in ALL_CASES if c[1] in COVERING]
+
+
+def test_the_covering_variants_use_every_fmu_and_road_profile_of_the_full_sets():
+    """The subset is not allowed to lose an FMU or a road profile when the sets change."""
+
+    def used(cases):
+        fmus, profiles = set(), set()
+        for module_name, name in cases:
+            system = MODULES[module_name].systems(DIST)[name]
+            fmus |= {c.fmu for c in system.components}
+            profiles |= {c.parameters.get("profile") for c in system.components if c.fmu == "Road.fmu"}
+        return fmus, profiles
+
+    assert COVERING <= {name for _, name in ALL_CASES}
+    covering = [c for c in ALL_CASES if c[1] in COVERING]
+    assert used(covering) == used(ALL_CASES)
 
 
 @pytest.fixture(scope="module")

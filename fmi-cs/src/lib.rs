@@ -26,13 +26,18 @@ mod instance;
 pub mod logger;
 pub mod resource;
 mod state;
-#[cfg(feature = "testing")]
-pub mod testing;
-#[cfg(feature = "testing")]
-pub mod testing3;
 pub mod types;
 
 pub use instance::State;
+
+/// The FMU-state encoding, for the conformance suite (crate `fmi-cs-testing`), which forges
+/// states with valid checksums to check that restored states are validated like parameters.
+/// Not part of the FMI interface.
+#[doc(hidden)]
+pub mod state_codec {
+    pub use crate::instance::Core;
+    pub use crate::state::{deserialize, serialize};
+}
 pub use model_description::{self, Describe, Experiment, Item, Selector, Var};
 
 /// The physics side of an FMU. Inputs and parameters arrive through the setters of the

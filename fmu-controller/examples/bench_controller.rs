@@ -6,8 +6,8 @@
 //! same through the real C ABI of the built library (`fmi2SetReal` of the 8 inputs +
 //! `fmi2DoStep`, and `fmi2DoStep` alone).
 
-use fmi_cs::testing::{built_library, vr, Instance, Library};
 use fmi_cs::{Describe, Model};
+use fmi_cs_testing::{built_library, vr, Instance, Library};
 use fmu_controller::controller::{Controller, Law, Sensors, INPUT_NAMES};
 use fmu_controller::laws::*;
 use std::hint::black_box;

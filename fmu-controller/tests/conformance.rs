@@ -1,8 +1,8 @@
 //! The FMI conformance suite of `fmi-cs`, run on every controller model through the real C
 //! ABI of the built library (one cdylib carries all eleven).
 
-use fmi_cs::testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
 use fmi_cs::Model;
+use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
 use fmu_controller::*;
 
 fn fixture() -> Fixture {

@@ -79,7 +79,7 @@ fn main() {
     bench("MRDamper +20ms delay", mr);
     bench("MRDamperSpencer", MRDamperSpencer::default());
 
-    use fmi_cs::testing::{built_library, report_c_abi_cost, Library};
+    use fmi_cs_testing::{built_library, report_c_abi_cost, Library};
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_damper")) };
     report_c_abi_cost::<ViscousDamper>(&lib);

@@ -1,7 +1,7 @@
 //! The FMI conformance suite of `fmi-cs`, run on every damper FMU through the real C ABI
 //! of the built library (one library, five models picked by GUID).
 
-use fmi_cs::testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
+use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
 use fmu_damper::{FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, ViscousDamper};
 
 fn v_rel(t: f64) -> f64 {

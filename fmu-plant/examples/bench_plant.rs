@@ -11,9 +11,9 @@
 //! each is kept, so the ratio holds even when the absolute numbers drift.
 //! Run (briefly, niced): `nice cargo run --release -p fmu-plant --example bench_plant`.
 
-use fmi_cs::testing::{built_library, cost_beside_bound, real_inputs, real_outputs};
-use fmi_cs::testing::{Exchange, Instance, Library};
 use fmi_cs::Model;
+use fmi_cs_testing::{built_library, cost_beside_bound, real_inputs, real_outputs};
+use fmi_cs_testing::{Exchange, Instance, Library};
 use fmu_plant::mech::Mech;
 use fmu_plant::{FullCar, HalfCar, HalfTruck, Motorcycle, QuarterCar, Seat};
 use nalgebra::{SMatrix, SVector};

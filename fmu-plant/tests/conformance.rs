@@ -1,7 +1,7 @@
 //! The FMI conformance suite of `fmi-cs`, run on every plant model through the real C ABI
 //! of the built library.
 
-use fmi_cs::testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
+use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
 use fmu_plant::{FullCar, HalfCar, HalfTruck, Motorcycle, QuarterCar, Seat};
 
 fn bump(t: f64) -> f64 {

@@ -157,7 +157,7 @@ impl RotationBound {
 /// Through the C ABI: `fmi2DoStep` (1 ms) + `fmi2GetReal(z_road, dz_road)`, beside the
 /// rotation bound of the same number of harmonics, measured in the same run.
 fn c_abi() {
-    use fmi_cs::testing::{built_library, cost_beside_bound, vr, Exchange, Instance, Library};
+    use fmi_cs_testing::{built_library, cost_beside_bound, vr, Exchange, Instance, Library};
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_road")) };
     let guid = fmi_cs::model_description::guid::<Road>();
@@ -223,6 +223,6 @@ fn c_abi() {
     let inst = Instance::new(&lib, &guid);
     assert_eq!(inst.set_string(vr::<Road>("profile"), "double_bump"), 0);
     inst.initialize();
-    let ns = fmi_cs::testing::c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
+    let ns = fmi_cs_testing::c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
     println!("| double_bump | - | {ns:.0} | - | - |");
 }

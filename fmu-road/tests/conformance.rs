@@ -1,6 +1,6 @@
 //! The FMI conformance suite of `fmi-cs`, run on the Road FMU through its real C ABI.
 
-use fmi_cs::testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
+use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
 use fmu_road::Road;
 
 fn fixture() -> Fixture {
@@ -41,6 +41,6 @@ fn every_profile_takes_any_step_size() {
             ],
             inputs: vec![],
         };
-        fmi_cs::testing::any_step_size::<Road>(&lib, &fixture);
+        fmi_cs_testing::any_step_size::<Road>(&lib, &fixture);
     }
 }

@@ -38,7 +38,7 @@ def _value(v, value):
 
 
 def plan(system, fmus, record, platform, unzip_root, schedule="ordered"):
-    """The driver's plan (see fmi-cs/examples/cosim_driver.rs) and the signal names."""
+    """The driver's plan (see fmi-cs-testing/examples/cosim_driver.rs) and the signal names."""
     path = _wine_path if platform == "win64" else str
     lines = []
     stop = system.stop_time

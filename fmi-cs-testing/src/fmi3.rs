@@ -2,13 +2,14 @@
 //! the checks every model runs through the `fmi3*` C ABI of its built library, including
 //! that the FMI 3.0 and FMI 2.0 ABIs of the same library give bit-identical trajectories.
 //!
-//! Called by [`crate::testing::conformance`], so every model that runs the FMI 2.0 suite
+//! Called by [`crate::conformance`], so every model that runs the FMI 2.0 suite
 //! runs this one too.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
-use crate::testing::{self as t2, Fixture, Value};
-use crate::types::*;
-use crate::Model;
+use crate as t2;
+use crate::{Fixture, Value};
+use fmi_cs::types::*;
+use fmi_cs::Model;
 use model_description::{Access, Causality, Fmi3Type};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::Path;
@@ -158,7 +159,7 @@ impl Library {
     pub unsafe fn load(path: &Path) -> Library {
         let lib = libloading::Library::new(path)
             .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        for name in crate::FMI3_FUNCTIONS {
+        for name in fmi_cs::FMI3_FUNCTIONS {
             let symbol = format!("{name}\0");
             lib.get::<*const c_void>(symbol.as_bytes())
                 .unwrap_or_else(|_| panic!("{} does not export {name}", path.display()));

@@ -19,7 +19,7 @@
 //! The CSV holds `time` and every signal after each communication point, each number in
 //! Rust's shortest round-trip form (exact).
 
-use fmi_cs::testing::{Instance, Library};
+use fmi_cs_testing::{Instance, Library};
 use std::io::Write;
 use std::path::Path;
 

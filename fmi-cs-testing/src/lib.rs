@@ -1,14 +1,15 @@
 //! A minimal FMI 2.0 CS importer for tests, and a conformance suite every FMU crate runs on
 //! each of its models through the real C ABI of its built library (FMI 2.0 here, then FMI
-//! 3.0 in [`crate::testing3`]).
+//! 3.0 in [`fmi3`]).
 //!
-//! Enabled by the `testing` feature (a dev-dependency of the FMU crates), so the shipped
-//! libraries never contain it.
+//! A dev-dependency of the FMU crates only, so the shipped libraries never contain it.
 // FMU states are opaque tokens the FMU hands out; passing them back is the point.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
-use crate::types::*;
-use crate::Model;
+pub mod fmi3;
+
+use fmi_cs::types::*;
+use fmi_cs::Model;
 use model_description::{Access, Causality, Variability};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
@@ -133,7 +134,7 @@ impl Library {
     pub unsafe fn load(path: &Path) -> Library {
         let lib = libloading::Library::new(path)
             .unwrap_or_else(|e| panic!("cannot load {}: {e}", path.display()));
-        for name in crate::FMI2_CS_FUNCTIONS {
+        for name in fmi_cs::FMI2_CS_FUNCTIONS {
             let symbol = format!("{name}\0");
             lib.get::<*const c_void>(symbol.as_bytes())
                 .unwrap_or_else(|_| panic!("{} does not export {name}", path.display()));
@@ -549,7 +550,7 @@ pub fn conformance<M: Model>(lib: &Library, fixture: &Fixture) {
     logging::<M>(lib);
     threads::<M>(lib, fixture);
     // The same library through its FMI 3.0 ABI, against the FMI 2.0 results above.
-    crate::testing3::conformance::<M>(&lib.path, lib, fixture);
+    crate::fmi3::conformance::<M>(&lib.path, lib, fixture);
 }
 
 fn instantiation<M: Model>(lib: &Library) {
@@ -1182,11 +1183,11 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
     // A crafted state: a valid checksum over a payload no instance of ours wrote is still
     // checked like parameters (issue 10), and refusing it changes nothing.
     let guid = model_description::guid::<M>();
-    let core: crate::instance::Core<M> =
-        crate::state::deserialize(&guid, &bytes).expect("our own state decodes");
+    let core: fmi_cs::state_codec::Core<M> =
+        fmi_cs::state_codec::deserialize(&guid, &bytes).expect("our own state decodes");
     let mut crafted = core.clone();
     crafted.time = f64::NAN;
-    let forged = crate::state::serialize(&guid, &crafted).expect("serializes");
+    let forged = fmi_cs::state_codec::serialize(&guid, &crafted).expect("serializes");
     expect_error(&inst, inst.deserialize(&forged).0, "FMU state refused");
     if let Some((v, hi, set)) =
         M::VARIABLES
@@ -1198,7 +1199,7 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
     {
         let mut crafted = core.clone();
         set(&mut crafted.model, hi.abs() * 2.0 + 1.0);
-        let forged = crate::state::serialize(&guid, &crafted).expect("serializes");
+        let forged = fmi_cs::state_codec::serialize(&guid, &crafted).expect("serializes");
         expect_error(&inst, inst.deserialize(&forged).0, v.name);
     }
     assert_eq!(
