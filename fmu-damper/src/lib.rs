@@ -19,6 +19,7 @@
 
 pub mod actuator;
 pub mod friction;
+pub mod hysteresis;
 pub mod ideal;
 pub mod mr;
 mod rk4;

@@ -26,11 +26,16 @@
 //!
 //! Integration. `v_rel` and `deflection` are held over a step: `x(s) = deflection +
 //! v_rel·(s − t)`. The state (and the dissipated energy, as an extra state) is integrated
-//! with RK4 on sub-steps sized from the local stiffness of the hysteresis equation, inside
-//! each piece on which the delayed command is constant, with the lagged current evaluated
-//! in closed form at every stage.
+//! inside each piece on which the delayed command is constant, with the lagged current in
+//! closed form at every stage. Spencer's model with n = 2 (its published exponent) follows
+//! its hysteresis exactly ([`crate::hysteresis`]: the Bouc–Wen equation is a Riccati
+//! equation in the stroke of its element) and integrates only the slow internal
+//! displacement by RK4, on 1–2 sub-steps per millisecond whatever γ, β and the velocity.
+//! The Bouc–Wen model of the truck study, and Spencer's with any other n, integrate the
+//! hysteresis in time by RK4 on sub-steps sized from its local stiffness.
 
 use crate::actuator::{Actuator, Segment};
+use crate::hysteresis::Hysteresis;
 use crate::{finite, force_tolerance, rk4};
 use crate::{DEFLECTION_MAX, DESIGN_STEP, V_REL_MAX};
 use fmi_cs::{Describe, Model, Var};
@@ -104,6 +109,77 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
     /// `γ + |β|` and the Bouc–Wen exponent `n`, for messages (the stiffness grows as
     /// `(γ + |β|)^(1/n)` at a given velocity).
     fn hysteresis_rate(&self) -> (f64, f64);
+
+    /// Advance `state` (`[z, y, energy]`) over one piece of a step on which the delayed
+    /// command is constant. By default: RK4 on sub-steps sized from [`Self::stiffness`].
+    fn advance_piece(&self, state: &mut MrState, piece: &Piece) {
+        rk4_piece(self, state, piece)
+    }
+
+    /// Sub-steps per second the integration of [`Self::advance_piece`] takes from this
+    /// state and these inputs (an estimate from above), for the bounded-work check.
+    fn substep_rate(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
+        self.stiffness(s, x, v, i_max) / STEP_PER_STIFFNESS
+    }
+
+    /// Why parameters whose [`Self::substep_rate`] at the largest accepted inputs is
+    /// `rate` (needing `n` sub-steps per design step) are refused, and what would work.
+    fn too_stiff(&self, rate: f64, n: f64) -> String {
+        hysteresis_too_stiff(self, rate, n)
+    }
+}
+
+/// [`MrPhysics::too_stiff`] of a model integrated by [`rk4_piece`]: the hysteresis is what
+/// is stiff.
+fn hysteresis_too_stiff<P: MrPhysics>(p: &P, rate: f64, n: f64) -> String {
+    let (hysteresis, exponent) = p.hysteresis_rate();
+    format!(
+        "parameters 'gamma' + |'beta'| = {hysteresis:e} 1/m2: at |v_rel| = {V_REL_MAX} m/s \
+         (its declared maximum) the hysteresis changes at {:.3e} 1/s and would need \
+         {n:.0} RK4 sub-steps per {DESIGN_STEP} s step, at most {MAX_SUBSTEPS} are taken; \
+         use gamma + |beta| about {:.0}x smaller",
+        rate * STEP_PER_STIFFNESS,
+        (n / (MAX_SUBSTEPS - 2.0)).powf(exponent)
+    )
+}
+
+/// One piece of a communication step, as [`MrPhysics::advance_piece`] integrates it: the
+/// actuator piece (the lagged current in closed form), and the stroke of the step from `t`:
+/// deflection `x0` at `t`, held velocity `v`.
+#[derive(Debug, Clone, Copy)]
+pub struct Piece {
+    pub seg: Segment,
+    pub t: f64,
+    pub x0: f64,
+    pub v: f64,
+    /// [`MrPhysics::velocity_factor`] of `v`.
+    pub vf: f64,
+    pub i_max: f64,
+}
+
+impl Piece {
+    /// Deflection at `seg.s0 + sigma`.
+    #[inline]
+    pub fn x(&self, sigma: f64) -> f64 {
+        self.x0 + self.v * (self.seg.s0 + sigma - self.t)
+    }
+}
+
+/// RK4 of [`MrPhysics::rates`] over a piece, on sub-steps sized from the stiffness at its
+/// start (the integration of every MR model without a closed-form hysteresis).
+fn rk4_piece<P: MrPhysics>(p: &P, state: &mut MrState, piece: &Piece) {
+    let Piece {
+        seg, v, vf, i_max, ..
+    } = *piece;
+    let lambda = p.stiffness(state, piece.x(0.0), v, i_max);
+    let n = (lambda * seg.len / STEP_PER_STIFFNESS)
+        .ceil()
+        .clamp(1.0, MAX_SUBSTEPS);
+    let ds = seg.len / n;
+    let rates = |sigma: f64, s: &MrState| p.rates(s, piece.x(sigma), v, seg.value(sigma), vf);
+    for j in 0..n as usize {
+        *state = rk4::step(&rates, j as f64 * ds, state, ds);
+    }
 }
 
 /// The Bouc–Wen MR damper of [Guglielmino 2008] (eqs. 7.6–7.8), after Lau and Liao (2005):
@@ -367,6 +443,117 @@ impl MrPhysics for Spencer {
     fn hysteresis_rate(&self) -> (f64, f64) {
         (self.gamma + self.beta.abs(), self.n)
     }
+
+    fn advance_piece(&self, state: &mut MrState, piece: &Piece) {
+        if self.n == 2.0 {
+            self.advance_exact(state, piece)
+        } else {
+            rk4_piece(self, state, piece)
+        }
+    }
+
+    fn substep_rate(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
+        if self.n == 2.0 {
+            self.internal_rate(i_max) / INTERNAL_STEP_PER_RATE
+        } else {
+            self.stiffness(s, x, v, i_max) / STEP_PER_STIFFNESS
+        }
+    }
+
+    fn too_stiff(&self, rate: f64, n: f64) -> String {
+        if self.n != 2.0 {
+            return hysteresis_too_stiff(self, rate, n);
+        }
+        format!(
+            "parameters 'alpha_a' + 'alpha_i'*i_max and 'k0' over 'c0_a' + 'c1_a': the internal \
+             displacement relaxes at up to {:.3e} 1/s and would need {n:.0} sub-steps per \
+             {DESIGN_STEP} s step, at most {MAX_SUBSTEPS} are taken; use alpha_a + alpha_i*i_max \
+             about {:.2}x smaller (or c0_a + c1_a larger)",
+            rate * INTERNAL_STEP_PER_RATE,
+            n / (MAX_SUBSTEPS - 2.0)
+        )
+    }
+}
+
+/// Sub-steps per unit of `rate × step` of the internal displacement (the exact-hysteresis
+/// route of Spencer's model): RK4 at `λ·Δ ≤ 1` is well inside its stability region (2.78)
+/// and keeps the cycle energies within 0.1 % of a fine-step solution.
+const INTERNAL_STEP_PER_RATE: f64 = 1.0;
+
+impl Spencer {
+    fn hysteresis(&self) -> Hysteresis {
+        Hysteresis::new(self.a, self.beta, self.gamma)
+    }
+
+    /// Upper bound of the rate `|∂u̇/∂u| = (α·dz/du + k0)/(c0 + c1)` at which the internal
+    /// displacement `u = x − y` relaxes, for currents up to `i_hi` (c0, c1 grow with `I`).
+    fn internal_rate(&self, i_hi: f64) -> f64 {
+        let (alpha, _, _) = self.coefficients(i_hi);
+        let slope = Hysteresis::max_slope(self.a, self.beta, self.gamma);
+        (alpha * slope + self.k0) / (self.c0_a + self.c1_a)
+    }
+
+    /// Exact hysteresis (n = 2), RK4 on the slow rest. With `u = x − y` (the stroke of the
+    /// Bouc–Wen element, `u̇ = ẋ − ẏ`), `z` is the closed-form function [`Hysteresis`] of the
+    /// stroke of `u` from the start of each sub-step, and
+    /// `(c0 + c1)·ẏ = α·z(u) + c0·v + k0·u` is integrated by RK4 together with the absorbed
+    /// power. The hysteresis then adds no stiffness: what is left relaxes at
+    /// [`Self::internal_rate`] (≈ 140 1/s at 0 A, 1 700 1/s at 2 A), whatever γ, β and the
+    /// velocity, so a 1 ms step takes 1 or 2 sub-steps instead of ~37.
+    fn advance_exact(&self, state: &mut MrState, piece: &Piece) {
+        let hysteresis = self.hysteresis();
+        let (seg, v) = (piece.seg, piece.v);
+        // the lagged current moves monotonically from y0 towards u on the piece
+        let rate = self.internal_rate(seg.u.max(seg.y0)) / INTERNAL_STEP_PER_RATE;
+        let n = (rate * seg.len).ceil().clamp(1.0, MAX_SUBSTEPS);
+        let ds = seg.len / n;
+        // the lagged current i = u + (y0 − u)·e^(−σ/τ) at the RK4 nodes, the exponential
+        // advanced by its half-sub-step factor (one exp per piece instead of three per
+        // sub-step)
+        let half = if seg.tau > 0.0 {
+            (-0.5 * ds / seg.tau).exp()
+        } else {
+            0.0
+        };
+        let mut decay = 1.0;
+        let current = |decay: f64| seg.u + (seg.y0 - seg.u) * decay;
+        // ẏ = α'·z + c0v' + k0'·u at one current, primes divided by c0 + c1 (the divisions
+        // stay off the chain of dependent RK4 stages)
+        let node = |i: f64| {
+            let (alpha, c0, c1) = self.coefficients(i);
+            let inv = 1.0 / (c0 + c1);
+            (alpha * inv, c0 * v * inv, self.k0 * inv, c1)
+        };
+        let mut start = node(current(if seg.tau > 0.0 { 1.0 } else { 0.0 }));
+        let (mut mid, mut end) = (start, start);
+        for j in 0..n as usize {
+            let s_j = j as f64 * ds;
+            let (z_j, y_j) = (state[0], state[1]);
+            let u_j = piece.x(s_j) - y_j;
+            // (ẏ, absorbed power) at `s_j + sigma` at a node, internal displacement `y`
+            let rates = |sigma: f64, (alpha, c0v, k0, c1): (f64, f64, f64, f64), y: f64| {
+                let x = piece.x(sigma);
+                let u = x - y;
+                let z = hysteresis.advance(z_j, u - u_j);
+                let ydot = alpha * z + c0v + k0 * u;
+                (ydot, self.force_scale * (c1 * ydot + self.k1 * x) * v)
+            };
+            if seg.tau > 0.0 {
+                mid = node(current(decay * half));
+                decay *= half * half;
+                end = node(current(decay));
+            }
+            let (y1, p1) = rates(s_j, start, y_j);
+            let (y2, p2) = rates(s_j + 0.5 * ds, mid, y_j + 0.5 * ds * y1);
+            let (y3, p3) = rates(s_j + 0.5 * ds, mid, y_j + 0.5 * ds * y2);
+            let (y4, p4) = rates(s_j + ds, end, y_j + ds * y3);
+            let y = y_j + ds / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4);
+            state[1] = y;
+            state[2] += ds / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4);
+            state[0] = hysteresis.advance(z_j, piece.x(s_j + ds) - y - u_j);
+            start = end;
+        }
+    }
 }
 
 /// RK4 stages per unit of `stiffness × step`: 0.5 keeps RK4 well inside its stability
@@ -515,18 +702,15 @@ impl<P: MrPhysics> Mr<P> {
         let p = &self.p;
         let i_max = self.i_max;
         actuator.advance(t, h, |seg: &Segment| {
-            let lambda = p.stiffness(&state, x0 + v * (seg.s0 - t), v, i_max);
-            let n = (lambda * seg.len / STEP_PER_STIFFNESS)
-                .ceil()
-                .clamp(1.0, MAX_SUBSTEPS);
-            let ds = seg.len / n;
-            let rates = |sigma: f64, s: &MrState| {
-                let x = x0 + v * (seg.s0 + sigma - t);
-                p.rates(s, x, v, seg.value(sigma), vf)
+            let piece = Piece {
+                seg: *seg,
+                t,
+                x0,
+                v,
+                vf,
+                i_max,
             };
-            for j in 0..n as usize {
-                state = rk4::step(&rates, j as f64 * ds, &state, ds);
-            }
+            p.advance_piece(&mut state, &piece);
         });
         self.actuator = actuator;
         self.energy += state[2];
@@ -539,14 +723,14 @@ impl<P: MrPhysics> Mr<P> {
         self.deflection = x0;
     }
 
-    /// RK4 sub-steps a step of `h` takes from the present state and inputs (an
-    /// estimate from above: the stiffness at the start of the step, plus one per piece
-    /// boundary the actuator may add).
+    /// Sub-steps a step of `h` takes from the present state and inputs (an estimate from
+    /// above: the rate at the start of the step, plus one per piece boundary the actuator
+    /// may add).
     fn substeps(&self, h: f64) -> f64 {
-        let lambda = self
+        let rate = self
             .p
-            .stiffness(&self.state, self.deflection, self.v_rel, self.i_max);
-        (lambda * h / STEP_PER_STIFFNESS).ceil() + 2.0
+            .substep_rate(&self.state, self.deflection, self.v_rel, self.i_max);
+        (rate * h).ceil() + 2.0
     }
 
     /// Bounded work: a step the hysteresis cannot be followed through within
@@ -557,8 +741,8 @@ impl<P: MrPhysics> Mr<P> {
             return Ok(());
         }
         Err(format!(
-            "communicationStepSize {h} s would need {n:.0} RK4 sub-steps of the Bouc-Wen \
-             hysteresis at v_rel = {} m/s; at most {MAX_SUBSTEPS} are taken per step: use steps \
+            "communicationStepSize {h} s would need {n:.0} sub-steps of the MR damper's \
+             dynamics at v_rel = {} m/s; at most {MAX_SUBSTEPS} are taken per step: use steps \
              of at most {:.3e} s",
             self.v_rel,
             h * (MAX_SUBSTEPS - 2.0) / n
@@ -572,19 +756,12 @@ impl<P: MrPhysics> Mr<P> {
             return Err(format!("parameter 'i_max' = {}: must be >= 0", self.i_max));
         }
         // The hysteresis must be followable at every accepted input with the design step.
-        let lambda = self
+        let rate = self
             .p
-            .stiffness(&[0.0; 3], DEFLECTION_MAX, V_REL_MAX, self.i_max);
-        let n = lambda * DESIGN_STEP / STEP_PER_STIFFNESS;
+            .substep_rate(&[0.0; 3], DEFLECTION_MAX, V_REL_MAX, self.i_max);
+        let n = rate * DESIGN_STEP;
         if n.is_nan() || n > MAX_SUBSTEPS - 2.0 {
-            return Err(format!(
-                "parameters 'gamma' + |'beta'| = {:e} 1/m2: at |v_rel| = {V_REL_MAX} m/s (its \
-                 declared maximum) the hysteresis changes at {lambda:.3e} 1/s and would need \
-                 {n:.0} RK4 sub-steps per {DESIGN_STEP} s step, at most {MAX_SUBSTEPS} are taken; \
-                 use gamma + |beta| about {:.0}x smaller",
-                self.p.hysteresis_rate().0,
-                (n / (MAX_SUBSTEPS - 2.0)).powf(self.p.hysteresis_rate().1)
-            ));
+            return Err(self.p.too_stiff(rate, n));
         }
         self.actuator.configure(self.tau, self.delay, 0.0)?;
         self.state = [0.0; 3];
@@ -1126,6 +1303,140 @@ mod tests {
         }
     }
 
+    /// Spencer's model integrated by RK4 in time (the route of every n != 2, and of n = 2
+    /// before the exact hysteresis): the reference for the exact route.
+    #[derive(Debug, Clone, Default, Serialize, Deserialize)]
+    struct Rk4Spencer(Spencer);
+
+    impl MrPhysics for Rk4Spencer {
+        const DEFAULT_TAU: f64 = Spencer::DEFAULT_TAU;
+        fn check(&self) -> Result<(), String> {
+            self.0.check()
+        }
+        fn velocity_factor(&self, v: f64) -> f64 {
+            self.0.velocity_factor(v)
+        }
+        fn resisting(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> f64 {
+            self.0.resisting(s, x, v, i, vf)
+        }
+        fn rates(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> MrState {
+            self.0.rates(s, x, v, i, vf)
+        }
+        fn stiffness(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
+            self.0.stiffness(s, x, v, i_max)
+        }
+        fn hysteresis_rate(&self) -> (f64, f64) {
+            self.0.hysteresis_rate()
+        }
+    }
+
+    /// Drive an MR model at a given current schedule along the piecewise-linear stroke that
+    /// samples `x` every `h`, each `h` taken in `split` equal calls (same held velocity).
+    /// Returns (resisting force, z) at every `h` and the energy per period of 1 s.
+    fn drive_split<P: MrPhysics>(
+        d: &mut Mr<P>,
+        cycles: usize,
+        h: f64,
+        split: usize,
+        x: &impl Fn(f64) -> f64,
+        current: &impl Fn(f64) -> f64,
+    ) -> (Vec<(f64, f64)>, Vec<f64>) {
+        let per_cycle = (1.0 / h).round() as usize;
+        let (mut out, mut energies) = (Vec::new(), Vec::new());
+        let mut e0 = d.energy;
+        for k in 0..cycles * per_cycle {
+            let t = k as f64 * h;
+            let (x0, v) = (x(t), (x(t + h) - x(t)) / h);
+            let hs = h / split as f64;
+            for m in 0..split {
+                let s = t + m as f64 * hs;
+                d.deflection = x0 + v * (m as f64 * hs);
+                d.v_rel = v;
+                d.step_with_command(s, hs, current(t));
+            }
+            out.push((-d.force, d.z));
+            if (k + 1) % per_cycle == 0 {
+                energies.push(d.energy - e0);
+                e0 = d.energy;
+            }
+        }
+        (out, energies)
+    }
+
+    /// The exact-hysteresis route against RK4 on 10 µs steps (λ·Δ ≤ 0.13 on the knee) along
+    /// the same stroke: forces within 0.2 % of the peak, cycle energies within 0.1 %, with
+    /// the lag and a delay moving the current inside the steps, at 1 ms and 5 ms steps.
+    #[test]
+    fn spencer_exact_hysteresis_matches_a_fine_step_reference() {
+        let x = |t: f64| 0.022 * (2.0 * PI * t).sin() + 0.004 * (2.0 * PI * 7.0 * t).sin();
+        // square-wave command 0 <-> 2 A, through the 5.26 ms lag and a 3 ms delay
+        let current = |t: f64| {
+            if (t / 0.037) as i64 % 2 == 0 {
+                2.0
+            } else {
+                0.0
+            }
+        };
+        for h in [1e-3, 5e-3] {
+            let mut exact = MRDamperSpencer {
+                delay: 3e-3,
+                ..Default::default()
+            };
+            exact.initialize(0.0).unwrap();
+            let mut fine = Mr::<Rk4Spencer> {
+                delay: 3e-3,
+                ..Default::default()
+            };
+            fine.start(0.0).unwrap();
+            let (a, ea) = drive_split(&mut exact, 2, h, 1, &x, &current);
+            let split = (h / 1e-5).round() as usize;
+            let (b, eb) = drive_split(&mut fine, 2, h, split, &x, &current);
+            let peak = b.iter().map(|f| f.0.abs()).fold(0.0, f64::max);
+            let z_limit = Hysteresis::new(301.0, 3.63e6, 3.63e6).limit();
+            let (mut force_error, mut z_error) = (0.0f64, 0.0f64);
+            for (p, q) in a.iter().zip(&b) {
+                force_error = force_error.max((p.0 - q.0).abs() / peak);
+                z_error = z_error.max((p.1 - q.1).abs() / z_limit);
+            }
+            let energy_error = ea
+                .iter()
+                .zip(&eb)
+                .map(|(p, q)| (p - q).abs() / q)
+                .fold(0.0, f64::max);
+            eprintln!(
+                "h {h}: force {force_error:.2e} of peak {peak:.0} N, z {z_error:.2e} of z_limit, \
+                 energy {energy_error:.2e} ({ea:?} vs {eb:?} J)"
+            );
+            assert!(force_error < 2e-3, "h {h}: force {force_error:e}");
+            assert!(energy_error < 1e-3, "h {h}: energy {energy_error:e}");
+        }
+    }
+
+    /// Issue 14: the exact-hysteresis route keeps the cycle energies of the 22 mm, 1 Hz
+    /// stroke (`examples/loops.rs`: third cycle, no lag) within 0.5 % of what RK4 with
+    /// stiffness-sized sub-steps gave before it (measured on the code before the change).
+    #[test]
+    fn spencer_cycle_energies_within_half_a_percent_of_the_rk4_integration() {
+        let before = [
+            (0.0, 91.727540),
+            (0.5, 168.796323),
+            (1.0, 244.555286),
+            (2.0, 391.256293),
+        ];
+        let x = |t: f64| 0.022 * (2.0 * PI * t).sin();
+        for (current, energy_before) in before {
+            let mut d = MRDamperSpencer {
+                tau: 0.0,
+                ..Default::default()
+            };
+            d.initialize(0.0).unwrap();
+            let (_, energies) = drive_split(&mut d, 3, 1e-3, 1, &x, &|_| current);
+            let change = energies[2] / energy_before - 1.0;
+            eprintln!("{current} A: {:.6} J ({change:+.2e})", energies[2]);
+            assert!(change.abs() < 5e-3, "{current} A: {} J", energies[2]);
+        }
+    }
+
     #[test]
     fn spencer_force_scale_scales_the_force_exactly() {
         let x = |t: f64| 0.015 * (2.0 * PI * 2.5 * t).sin();
@@ -1350,9 +1661,11 @@ mod tests {
         assert!(s.initialize(0.0).unwrap_err().contains("'k0'"));
     }
 
-    /// Issue 10: stiff hysteresis is refused at initialization (naming gamma/beta), a
+    /// Issue 10: stiff dynamics are refused at initialization (naming the parameters), a
     /// step that would need more than the sub-step bound is refused before any work, and
-    /// the defaults follow 1 ms steps at the largest accepted velocity.
+    /// the defaults follow 1 ms steps at the largest accepted velocity. Issue 14: with the
+    /// exact hysteresis (n = 2) γ, β and the velocity no longer set the work; the RK4 route
+    /// (any other n) keeps the issue-10 refusals.
     #[test]
     fn stiff_hysteresis_is_refused_and_work_is_bounded() {
         let mut d = MRDamperSpencer::default();
@@ -1361,13 +1674,27 @@ mod tests {
         d.deflection = crate::DEFLECTION_MAX;
         d.check_step(1e-3).unwrap();
         println!("Spencer at 10 m/s: {} sub-steps per ms", d.substeps(1e-3));
+        assert!(d.substeps(1e-3) <= 4.0);
         // Spencer beta = -3.63e6 (= -gamma: the hysteretic variable never saturates) at
         // h = 0.1 went NaN: now refused at initialization.
         let mut d = MRDamperSpencer::default();
         d.p.beta = -3.63e6;
         assert!(d.initialize(0.0).unwrap_err().contains("'gamma'"));
-        // A 0.1 s step at 2 m/s would need 4e4 sub-steps: refused with the step that works.
+        // A 0.1 s step at 2 m/s: ~170 sub-steps of the internal displacement (it needed
+        // 4e4 RK4 sub-steps of the hysteresis in time); taken, finite, z within its limit.
         let mut d = MRDamperSpencer::default();
+        d.initialize(0.0).unwrap();
+        d.v_rel = 2.0;
+        d.check_step(0.1).unwrap();
+        d.do_step(0.0, 0.1).unwrap();
+        assert!(d.force.is_finite() && d.z.abs() <= d.p.hysteresis().limit());
+        // Steps beyond the bound are refused with the step that works (~12 s at 2 A).
+        let e = Mr::check_step(&d, 20.0).unwrap_err();
+        println!("{e}");
+        assert!(e.contains("use steps of at most"), "{e}");
+        // On the RK4 route (n = 1.5) the 0.1 s step at 2 m/s would need ~1e5 sub-steps.
+        let mut d = MRDamperSpencer::default();
+        d.p.n = 1.5;
         d.initialize(0.0).unwrap();
         d.v_rel = 2.0;
         let e = Mr::check_step(&d, 0.1).unwrap_err();
@@ -1376,12 +1703,25 @@ mod tests {
         d.check_step(1e-3).unwrap();
         d.do_step(0.0, 1e-3).unwrap();
         assert!(d.force.is_finite());
-        // gamma 10^4 x the published value is refused at initialization.
+        // gamma 10^4 x the published value: exact with n = 2 (a sharper knee, no more
+        // work), refused at initialization on the RK4 route.
         let mut d = MRDamperSpencer::default();
         d.p.gamma = 3.63e10;
+        d.initialize(0.0).unwrap();
+        d.v_rel = crate::V_REL_MAX;
+        d.check_step(1e-3).unwrap();
+        d.do_step(0.0, 1e-3).unwrap();
+        assert!(d.force.is_finite() && d.z.abs() <= d.p.hysteresis().limit());
+        d.p.n = 1.5;
         let e = d.initialize(0.0).unwrap_err();
         println!("{e}");
         assert!(e.contains("'gamma'"), "{e}");
+        // An internal displacement too fast for the bound is refused, naming alpha.
+        let mut d = MRDamperSpencer::default();
+        (d.p.alpha_a, d.p.alpha_i) = (1e9, 1e9);
+        let e = d.initialize(0.0).unwrap_err();
+        println!("{e}");
+        assert!(e.contains("'alpha_a'"), "{e}");
         // MRDamper n = 1e300 is refused.
         let mut m = MRDamper::default();
         m.p.n = 1e300;

@@ -1,0 +1,116 @@
+//! `update_outputs` + `do_step` never allocate, for any damper, at the 0.1 ms-or-longer steps
+//! the actuator's history is sized for (a delay's history is reserved in `initialize`).
+//! A counting global allocator, in its own test binary with a single test.
+
+use fmu_damper::{
+    FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, Model, ViscousDamper,
+};
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+struct Counting;
+
+static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
+
+// Only the test's own thread counts (the harness's main thread allocates now and then); a
+// `const` thread-local `Cell<bool>` needs neither allocation nor a destructor.
+thread_local! {
+    static MEASURING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+fn count_if_measuring() {
+    if MEASURING.with(|m| m.get()) {
+        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
+    }
+}
+
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        count_if_measuring();
+        System.alloc(layout)
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        System.dealloc(ptr, layout)
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
+        count_if_measuring();
+        System.realloc(ptr, layout, size)
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+trait Ports: Model {
+    fn set(&mut self, v: f64, x: f64, f: f64);
+    fn out(&self) -> f64;
+}
+macro_rules! ports {
+    ($($t:ty),*) => {$(
+        impl Ports for $t {
+            fn set(&mut self, v: f64, x: f64, f: f64) {
+                self.v_rel = v;
+                self.deflection = x;
+                self.force_demand = f;
+            }
+            fn out(&self) -> f64 {
+                self.force
+            }
+        }
+    )*};
+}
+ports!(
+    ViscousDamper,
+    IdealVariableDamper,
+    FrictionDamper,
+    MRDamper,
+    MRDamperSpencer
+);
+
+/// Allocations of 3000 steps of a stroke with a changing demand and varying steps.
+fn allocations<M: Ports>(name: &str, mut m: M) {
+    m.initialize(0.0).unwrap();
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let (mut t, mut acc) = (0.0, 0.0);
+    let w = std::f64::consts::TAU * 1.3;
+    for k in 0..3000 {
+        let h = [1e-3, 2.5e-4, 4e-3][k % 3];
+        m.set(
+            0.03 * w * (w * t).cos(),
+            0.03 * (w * t).sin(),
+            -4000.0 * (3.0 * t).cos(),
+        );
+        m.update_outputs();
+        m.do_step(t, h).unwrap();
+        acc += m.out();
+        t += h;
+    }
+    assert!(acc.is_finite());
+    let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    assert_eq!(n, 0, "{name}: stepping allocated {n} times");
+}
+
+#[test]
+fn stepping_does_not_allocate() {
+    MEASURING.with(|m| m.set(true));
+    let mut spencer_delayed = MRDamperSpencer::default();
+    spencer_delayed.delay = 0.02;
+    let mut mr_delayed = MRDamper::default();
+    mr_delayed.delay = 0.02;
+    let mut ideal_delayed = IdealVariableDamper::default();
+    ideal_delayed.delay = 0.02;
+    allocations("ViscousDamper", ViscousDamper::default());
+    allocations("IdealVariableDamper", IdealVariableDamper::default());
+    allocations("IdealVariableDamper 20 ms delay", ideal_delayed);
+    allocations("FrictionDamper", FrictionDamper::default());
+    allocations("MRDamper", MRDamper::default());
+    allocations("MRDamper 20 ms delay", mr_delayed);
+    allocations("MRDamperSpencer", MRDamperSpencer::default());
+    allocations("MRDamperSpencer 20 ms delay", spencer_delayed);
+    // the counter works: initialize of a delayed device reserves its history
+    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let mut d = MRDamperSpencer::default();
+    d.delay = 0.02;
+    d.initialize(0.0).unwrap();
+    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before);
+}
