@@ -4,9 +4,12 @@
 //! set the 8 inputs, read the outputs (`update_outputs`), `do_step`. Plain Rust calls (no
 //! FMI C boundary). Also `do_step` alone (inputs changing, no read in between). Then the
 //! same through the real C ABI of the built library (`fmi2SetReal` of the 8 inputs +
-//! `fmi2DoStep`, and `fmi2DoStep` alone).
+//! `fmi2DoStep`, and `fmi2DoStep` alone), and last every law's `fmi2SetReal` (8 inputs) +
+//! `fmi2DoStep` beside the same calls of the `PassiveController` (the least a controller
+//! FMU costs through the ABI), timed in interleaved rounds of the same run; the Fuzzy
+//! law's absolute target (issue 14) is 150 ns.
 
-use fmi_cs::testing::{built_library, vr, Instance, Library};
+use fmi_cs::testing::{built_library, cost_beside_bound, vr, Instance, Library};
 use fmi_cs::{Describe, Model};
 use fmu_controller::controller::{Controller, Law, Sensors, INPUT_NAMES};
 use fmu_controller::laws::*;
@@ -98,6 +101,45 @@ fn bench_abi<M: Model>(lib: &Library, name: &str) {
     );
 }
 
+/// `fmi2SetReal` (8 inputs) + `fmi2DoStep` of `M` beside the same of the passive controller.
+fn beside_passive<M: Model>(lib: &Library, name: &str) {
+    let vrs: Vec<u32> = INPUT_NAMES.iter().map(|n| vr::<M>(n)).collect();
+    let vrs_passive: Vec<u32> = INPUT_NAMES
+        .iter()
+        .map(|n| vr::<fmu_controller::PassiveController>(n))
+        .collect();
+    let table: Vec<[f64; 8]> = (0..1000).map(|i| inputs(i).to_array()).collect();
+    let open = |guid: &str| {
+        let inst = Instance::new(lib, guid);
+        inst.initialize();
+        inst
+    };
+    let inst = open(&fmi_cs::model_description::guid::<M>());
+    let passive = open(&fmi_cs::model_description::guid::<
+        fmu_controller::PassiveController,
+    >());
+    let h = 1e-3;
+    let (mut n, mut m) = (0usize, 0usize);
+    let (figure, bound) = cost_beside_bound(
+        || {
+            inst.set_reals(&vrs, &table[n % 1000]);
+            assert_eq!(inst.step(n as f64 * h, h), 0);
+            n += 1;
+        },
+        || {
+            passive.set_reals(&vrs_passive, &table[m % 1000]);
+            assert_eq!(passive.step(m as f64 * h, h), 0);
+            m += 1;
+        },
+        50_000,
+        5,
+    );
+    println!(
+        "| {name:<18} | {figure:>6.0} | {bound:>6.0} | {:>5.2} |",
+        figure / bound
+    );
+}
+
 fn main() {
     println!("law (1 ms step)                    set+get+do_step      do_step alone");
     bench::<Passive>("PassiveController", |_| {});
@@ -133,4 +175,13 @@ fn main() {
     bench_abi::<HybridBalanceController>(&lib, "HybridBalance");
     bench_abi::<FuzzyController>(&lib, "Fuzzy");
     bench_abi::<FuzzyVscController>(&lib, "FuzzyVSC");
+
+    println!();
+    println!("| law | fmi2SetReal(8) + fmi2DoStep [ns] | PassiveController bound [ns] | ratio |");
+    println!("|---|---|---|---|");
+    beside_passive::<SkyhookOnOffController>(&lib, "SkyhookOnOff");
+    beside_passive::<BalanceController>(&lib, "Balance");
+    beside_passive::<FuzzyController>(&lib, "Fuzzy");
+    beside_passive::<FuzzyVscController>(&lib, "FuzzyVSC");
+    println!("(Fuzzy target: 150 ns)");
 }
