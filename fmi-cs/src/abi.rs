@@ -54,16 +54,55 @@ impl Entry {
     /// The model's FMI 2.0 GUID, computed on first use.
     pub fn guid(&self) -> &str {
         self.guid_cache
-            .get_or_init(|| TokenText::new(&(self.compute_guid)()))
+            .get_or_init(|| match embedded_tokens(self.model_identifier) {
+                Some((guid, _)) => TokenText::new(guid),
+                None => TokenText::new(&(self.compute_guid)()),
+            })
             .as_str()
     }
 
     /// The model's FMI 3.0 instantiation token, computed on first use.
     pub fn instantiation_token(&self) -> &str {
         self.token_cache
-            .get_or_init(|| TokenText::new(&(self.compute_instantiation_token)()))
+            .get_or_init(|| match embedded_tokens(self.model_identifier) {
+                Some((_, token)) => TokenText::new(token),
+                None => TokenText::new(&(self.compute_instantiation_token)()),
+            })
             .as_str()
     }
+}
+
+/// GUIDs and instantiation tokens embedded at compile time: `identifier guid token`, one
+/// model per line, in the environment variable `FMI_CS_EMBEDDED_TOKENS` of the build.
+///
+/// Why: the GUID is a hash of the rendered model description, and rendering the
+/// descriptions of a library's models costs 0.1–1 ms, paid by the first `fmi2Instantiate`
+/// after every load (FMPy `dlclose`s after each instance). The packaging step renders them
+/// anyway, in the `describe` build of the same source, and hands them to the shipped build
+/// in this variable (cargo rebuilds when it changes); it then instantiates every model of
+/// the shipped binary with the rendered GUID and token, so an embedded value that differed
+/// from the rendered one could not ship. Builds without the variable (plain `cargo build`,
+/// the tests) render on first use as before.
+const EMBEDDED_TOKENS: Option<&str> = option_env!("FMI_CS_EMBEDDED_TOKENS");
+
+/// Whether this build carries embedded GUIDs and tokens ([`EMBEDDED_TOKENS`]).
+pub fn tokens_embedded() -> bool {
+    EMBEDDED_TOKENS.is_some()
+}
+
+fn embedded_tokens(identifier: &str) -> Option<(&'static str, &'static str)> {
+    lookup_tokens(EMBEDDED_TOKENS?, identifier)
+}
+
+/// The `(guid, token)` of `identifier` in `identifier guid token` lines.
+pub fn lookup_tokens<'a>(lines: &'a str, identifier: &str) -> Option<(&'a str, &'a str)> {
+    lines.lines().find_map(|line| {
+        let mut fields = line.split_whitespace();
+        if fields.next()? != identifier {
+            return None;
+        }
+        Some((fields.next()?, fields.next()?))
+    })
 }
 
 /// A GUID or token held inline (`{8-4-4-4-12}` is 38 bytes; longer text is never produced by
@@ -435,9 +474,10 @@ pub unsafe fn describe(
         1 => (entry.model_description)(),
         2 => (entry.documentation)(),
         3 => (entry.variables_markdown)(),
-        4 => entry.guid().to_string(),
+        // rendered, never embedded: this is where packaging learns them
+        4 => (entry.compute_guid)(),
         5 => (entry.model_description3)(),
-        6 => entry.instantiation_token().to_string(),
+        6 => (entry.compute_instantiation_token)(),
         _ => return -1,
     };
     if !buffer.is_null() {
@@ -445,4 +485,20 @@ pub unsafe fn describe(
         ptr::copy_nonoverlapping(answer.as_ptr(), buffer, n);
     }
     answer.len() as i64
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn embedded_tokens_are_looked_up_by_model_identifier() {
+        let lines = "QuarterCar {a-1} {t-1}\nHalfTruck {a-5} {t-5}\n";
+        assert_eq!(lookup_tokens(lines, "HalfTruck"), Some(("{a-5}", "{t-5}")));
+        assert_eq!(lookup_tokens(lines, "QuarterCar"), Some(("{a-1}", "{t-1}")));
+        // a prefix of an identifier is not that identifier; a short line is no entry
+        assert_eq!(lookup_tokens(lines, "Half"), None);
+        assert_eq!(lookup_tokens("Seat {a-6}\n", "Seat"), None);
+        assert_eq!(lookup_tokens("", "Seat"), None);
+    }
 }

@@ -55,6 +55,26 @@ pub fn library_file_name(krate: &str) -> String {
     format!("lib{}.so", krate.replace('-', "_"))
 }
 
+/// The variable through which the shipped build embeds each model's GUID and
+/// instantiation token (`fmi_cs::abi`'s `EMBEDDED_TOKENS`): `identifier guid token` lines.
+pub const EMBEDDED_TOKENS_VAR: &str = "FMI_CS_EMBEDDED_TOKENS";
+
+/// [`EMBEDDED_TOKENS_VAR`]'s value for these models (sorted by identifier, so the shipped
+/// bytes do not depend on the order the crates were described in).
+pub fn embedded_tokens(models: &[&Described]) -> String {
+    let mut lines: Vec<String> = models
+        .iter()
+        .map(|m| {
+            format!(
+                "{} {} {}\n",
+                m.model_identifier, m.guid, m.instantiation_token
+            )
+        })
+        .collect();
+    lines.sort();
+    lines.concat()
+}
+
 /// `cargo build --release` of the FMU crates, optionally with `describe`, into `target_dir`.
 pub fn cargo_build(crates: &[&str], describe: bool, target_dir: &Path) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
@@ -68,6 +88,9 @@ pub fn cargo_build(crates: &[&str], describe: bool, target_dir: &Path) -> Result
     if describe {
         let features: Vec<String> = crates.iter().map(|c| format!("{c}/describe")).collect();
         cmd.args(["--features", &features.join(",")]);
+        // the describe build renders what it describes (it never answers from embedded
+        // values anyway; this keeps its binary independent of the caller's environment)
+        cmd.env_remove(EMBEDDED_TOKENS_VAR);
     }
     let status = cmd.status().map_err(|e| format!("cannot run cargo: {e}"))?;
     if status.success() {

@@ -74,6 +74,18 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     let describe_dir = root.join("target").join("describe");
     eprintln!("building FMU libraries (describe build for the host, then shipped builds)...");
     cargo_build(FMU_CRATES, true, &describe_dir)?;
+    let mut described = Vec::new();
+    for krate in FMU_CRATES {
+        let path = describe_dir.join("release").join(library_file_name(krate));
+        described.push((*krate, describe_library(&path)?));
+    }
+    // The shipped builds embed every model's GUID and instantiation token, so their first
+    // fmi2Instantiate after a load compares strings instead of rendering descriptions.
+    // check_binary_accepts below instantiates every model of the shipped binary with the
+    // GUID and token rendered here: an embedded value that differed could not ship.
+    let all: Vec<&Described> = described.iter().flat_map(|(_, m)| m).collect();
+    // Set before any cargo child starts; the process has no other threads here.
+    std::env::set_var(EMBEDDED_TOKENS_VAR, embedded_tokens(&all));
     let built = build_platforms(all_required)?;
     eprintln!(
         "platforms: {}",
@@ -89,9 +101,7 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     std::fs::create_dir_all(&dist3).map_err(|e| format!("{}: {e}", dist3.display()))?;
     let expected = expected_exports();
     let mut tables = String::new();
-    for krate in FMU_CRATES {
-        let models =
-            describe_library(&describe_dir.join("release").join(library_file_name(krate)))?;
+    for (krate, models) in described.iter() {
         if models.is_empty() {
             eprintln!("  {krate}: carries no model yet, skipped");
             continue;
@@ -116,7 +126,7 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
             }
             match b.platform.runner {
                 Runner::Native => {
-                    for model in &models {
+                    for model in models {
                         check_binary_accepts(&path, model)?;
                         check_binary_accepts3(&path, model)?;
                     }
@@ -162,7 +172,7 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
                 })
             })
             .collect();
-        for model in &models {
+        for model in models {
             let archive = fmu_archive_for(Standard::Fmi2, model, &entries)?;
             let name = format!("{}.fmu", model.model_identifier);
             std::fs::write(dist.join(&name), &archive).map_err(|e| e.to_string())?;
