@@ -69,16 +69,23 @@ fn build_platforms(all_required: bool) -> Result<Vec<Built>, String> {
     Ok(built)
 }
 
+/// The models of every FMU crate, read from its `describe` build in `describe_dir`.
+fn describe_all(describe_dir: &Path) -> Result<Vec<(&'static str, Vec<Described>)>, String> {
+    FMU_CRATES
+        .iter()
+        .map(|krate| {
+            let path = describe_dir.join("release").join(library_file_name(krate));
+            Ok((*krate, describe_library(&path)?))
+        })
+        .collect()
+}
+
 fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     let root = workspace_root();
     let describe_dir = root.join("target").join("describe");
     eprintln!("building FMU libraries (describe build for the host, then shipped builds)...");
     cargo_build(FMU_CRATES, true, &describe_dir)?;
-    let mut described = Vec::new();
-    for krate in FMU_CRATES {
-        let path = describe_dir.join("release").join(library_file_name(krate));
-        described.push((*krate, describe_library(&path)?));
-    }
+    let described = describe_all(&describe_dir)?;
     // The shipped builds embed every model's GUID and instantiation token, so their first
     // fmi2Instantiate after a load compares strings instead of rendering descriptions.
     // check_binary_accepts below instantiates every model of the shipped binary with the
@@ -214,6 +221,15 @@ fn cross_cargo_command(args: &[String]) -> Result<(), String> {
         .ok_or_else(|| format!("unknown platform {platform}"))?;
     let tools = toolchain(platform, &root)?;
     let target_dir = root.join("target/cross");
+    // The same embedded GUIDs and tokens as the shipped build of the last packaging run, so
+    // that a test build for this target reuses the libraries packaging built instead of
+    // recompiling fmi-cs and every FMU crate (the embedded text is part of fmi-cs's build).
+    let describe_dir = root.join("target").join("describe");
+    if let Ok(described) = describe_all(&describe_dir) {
+        let all: Vec<&Described> = described.iter().flat_map(|(_, m)| m).collect();
+        // Set before any cargo child starts; the process has no other threads here.
+        std::env::set_var(EMBEDDED_TOKENS_VAR, embedded_tokens(&all));
+    }
     let mut runner = Vec::new();
     if platform.runner == Runner::Wine || platform.runner == Runner::Qemu {
         let compiler = tools
