@@ -902,3 +902,109 @@ fn finiteness_guard_cost_per_step() {
     println!("finiteness guard, FullCar ({rows} rows): {ns:.0} ns per step (bound 1000 ns; a FullCar step is ~4900 ns)");
     assert!(ns < 1000.0);
 }
+
+/// FNV-1a over the bits of every Real, Integer and Boolean output (read through the
+/// variable table, as the C ABI reads them) after each of 3000 steps of 1 ms, with every
+/// input driven: road heights and rates (large enough that tyres lift off), damper forces.
+/// `setup` changes parameters before initialization (friction, passive damping).
+fn output_fingerprint<M: Model>(setup: impl Fn(&mut M)) -> (u64, i64) {
+    use fmi_cs::model_description::{Access, Causality};
+    let mut m = M::default();
+    setup(&mut m);
+    m.initialize(0.0).unwrap();
+    let mut hash: u64 = 0xcbf2_9ce4_8422_2325;
+    let mut eat = |bits: u64| {
+        for b in bits.to_le_bytes() {
+            hash = (hash ^ b as u64).wrapping_mul(0x0000_0100_0000_01b3);
+        }
+    };
+    let mut lift_offs = 0;
+    let h = 1e-3;
+    for k in 0..3000 {
+        let t = k as f64 * h;
+        for (i, v) in M::VARIABLES.iter().enumerate() {
+            if v.causality != Causality::Input {
+                continue;
+            }
+            let Access::Real(_, Some(set)) = v.access else {
+                continue;
+            };
+            let (w, ph) = (TWO_PI * (1.3 + 0.9 * i as f64), 0.7 * i as f64);
+            let x = if v.name.ends_with(".z_road") {
+                0.04 * (w * t + ph).sin()
+            } else if v.name.ends_with(".dz_road") {
+                0.04 * w * (w * t + ph).cos()
+            } else {
+                800.0 * (0.5 * w * t + ph).sin()
+            };
+            set(&mut m, x);
+        }
+        m.do_step(t, h).unwrap();
+        for v in M::VARIABLES {
+            if v.causality != Causality::Output {
+                continue;
+            }
+            match v.access {
+                Access::Real(get, _) => eat(get(&m).to_bits()),
+                Access::Integer(get, _) => {
+                    lift_offs = get(&m) as i64;
+                    eat(get(&m) as u64)
+                }
+                Access::Boolean(get, _) => eat(get(&m) as u64),
+                Access::String(..) => {}
+            }
+        }
+    }
+    (hash, lift_offs)
+}
+
+/// The outputs of all six plants over 3000 steps, bit for bit, as computed before the
+/// step-cost work of issue 14 (the mechanics, metrics and outputs were restructured for
+/// speed without changing a number). Hashes of libm results (sin, tanh, exp): pinned for
+/// the platform CI runs on.
+#[test]
+#[cfg(all(target_os = "linux", target_arch = "x86_64"))]
+fn outputs_bit_identical_over_3000_steps() {
+    let with_friction = |a: Axle| Axle {
+        f_r: 60.0,
+        c_bound: 700.0,
+        c_rebound: 1900.0,
+        c_t: 150.0,
+        ..a
+    };
+    let got = [
+        ("QuarterCar", output_fingerprint::<QuarterCar>(|_| {})),
+        (
+            "HalfCar",
+            output_fingerprint::<HalfCar>(|m| m.p.front = with_friction(m.p.front)),
+        ),
+        ("Motorcycle", output_fingerprint::<Motorcycle>(|_| {})),
+        (
+            "FullCar",
+            output_fingerprint::<FullCar>(|m| m.p.rear = with_friction(m.p.rear)),
+        ),
+        ("HalfTruck", output_fingerprint::<HalfTruck>(|_| {})),
+        (
+            "Seat",
+            output_fingerprint::<Seat>(|m| {
+                m.p.f_r = 20.0;
+                m.p.c_bound = 150.0;
+                m.p.c_rebound = 300.0;
+            }),
+        ),
+    ];
+    for (name, (hash, lifts)) in &got {
+        println!("{name}: {hash:#018x}, {lifts} lift-offs");
+    }
+    let want: [u64; 6] = [
+        0xf207811d641438b0,
+        0x7a5ed3d5783c49e4,
+        0x3cd3f831202b92e2,
+        0xeb25ac47de33b011,
+        0x806dd8355e80afcf,
+        0x0df332c54167324b,
+    ];
+    for ((name, (hash, _)), want) in got.iter().zip(want) {
+        assert_eq!(*hash, want, "{name}: outputs changed");
+    }
+}
