@@ -150,6 +150,165 @@ pub struct Mech {
     /// zero terms, so the result is bit-identical).
     upper_dofs: [u8; EMAX],
     lower_dofs: [u8; EMAX],
+    /// `upper.c − lower.c` of each element: how its force acts on each DOF (set by
+    /// [`Mech::push`]).
+    lever: [[f64; NMAX]; EMAX],
+    /// Which compiled force loop the mechanism runs (set by [`Mech::use_layout`] when the
+    /// elements fit the layout's pattern; [`LayoutId::Generic`] otherwise).
+    pub layout: LayoutId,
+}
+
+/// The compiled force loops: one per vehicle topology, and the generic loop that reads
+/// the element pattern at run time.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum LayoutId {
+    #[default]
+    Generic,
+    QuarterCar,
+    PitchPlane,
+    FullCar,
+    HalfTruck,
+    Seat,
+}
+
+/// The pattern of one element as a layout declares it: DOF bits of its upper and lower
+/// point (a superset of the nonzero coefficients: a lever arm may be 0), its road input
+/// and external force input (-1 = none), whether it is unilateral.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Shape {
+    pub up: u8,
+    pub lo: u8,
+    pub road: i8,
+    pub ext: i8,
+    pub unilateral: bool,
+}
+
+/// A vehicle topology known at compile time, so that its force loop is straight-line code:
+/// every DOF index, road and force input is a constant, nothing is looked up or branched
+/// on per element but the force law's own cases (bound/rebound, friction, lift-off).
+///
+/// Why it leaves every number unchanged: each element sums exactly the terms of the
+/// generic loop in the same order; the terms a layout adds where a coefficient happens to
+/// be 0 (`0·x`, `f·0`) are signed zeros, which leave a sum of finite numbers bit for bit
+/// as it was (a sum that starts at +0 never becomes −0 by adding ±0).
+pub trait Layout {
+    const ID: LayoutId;
+    /// Number of DOFs: the integrator touches only these (the others stay 0).
+    const N: usize;
+    const SHAPES: &'static [Shape];
+    /// The element loop: forces on the DOFs `gen`, powers `[road, external, dissipated]`
+    /// and, with `REC`, the state of every element.
+    fn forces<const REC: bool>(
+        m: &Mech,
+        k: &Kin,
+        gen: &mut [f64; NMAX],
+        pw: &mut [f64; 3],
+        rec: &mut [ElementState; EMAX],
+    );
+}
+
+/// Positions, velocities and inputs at one RK4 stage.
+pub struct Kin<'a> {
+    pub q: [f64; NMAX],
+    pub v: [f64; NMAX],
+    pub inp: &'a Inputs,
+    pub tau: f64,
+}
+
+/// Declare a [`Layout`]: `layout!(Name, Id, n = DOFs, [(up, lo, road, ext, unilateral), …])`.
+#[macro_export]
+macro_rules! layout {
+    ($(#[$doc:meta])* $name:ident, $id:ident, n = $n:expr, [$(($up:expr, $lo:expr, $road:expr, $ext:expr, $uni:expr)),* $(,)?]) => {
+        $(#[$doc])*
+        pub struct $name;
+        impl $crate::mech::Layout for $name {
+            const ID: $crate::mech::LayoutId = $crate::mech::LayoutId::$id;
+            const N: usize = $n;
+            const SHAPES: &'static [$crate::mech::Shape] = &[$($crate::mech::Shape {
+                up: $up,
+                lo: $lo,
+                road: $road,
+                ext: $ext,
+                unilateral: $uni,
+            }),*];
+            #[inline(always)]
+            fn forces<const REC: bool>(
+                m: &$crate::mech::Mech,
+                k: &$crate::mech::Kin,
+                gen: &mut [f64; $crate::mech::NMAX],
+                pw: &mut [f64; 3],
+                rec: &mut [$crate::mech::ElementState; $crate::mech::EMAX],
+            ) {
+                let mut idx = 0;
+                $(
+                    m.element_fixed::<REC, { $up }, { $lo }, { $road }, { $ext }, { $uni }>(idx, k, gen, pw, rec);
+                    idx += 1;
+                )*
+                let _ = idx;
+            }
+        }
+    };
+}
+
+/// The generic loop: the element pattern read at run time (any mechanism).
+pub struct Generic;
+
+impl Layout for Generic {
+    const ID: LayoutId = LayoutId::Generic;
+    const N: usize = NMAX;
+    const SHAPES: &'static [Shape] = &[];
+    #[inline(always)]
+    fn forces<const REC: bool>(
+        m: &Mech,
+        k: &Kin,
+        gen: &mut [f64; NMAX],
+        pw: &mut [f64; 3],
+        rec: &mut [ElementState; EMAX],
+    ) {
+        for (idx, e) in m.elems[..m.ne.min(EMAX)].iter().enumerate() {
+            let (mu, ml) = (m.upper_dofs[idx], m.lower_dofs[idx]);
+            let mut d = sparse_dot(&e.upper.c, mu, &k.q) - sparse_dot(&e.lower.c, ml, &k.q);
+            let mut v = sparse_dot(&e.upper.c, mu, &k.v) - sparse_dot(&e.lower.c, ml, &k.v);
+            if let Some(r) = e.lower.road {
+                let r = r as usize & (RMAX - 1);
+                d -= k.inp.z_road[r] + k.inp.dz_road[r] * k.tau;
+                v -= k.inp.dz_road[r];
+            }
+            let u = e.ext.map(|j| k.inp.u[j as usize & (UMAX - 1)]);
+            let s = m.force_law(e, d, v, u, e.unilateral);
+            // Only the DOFs the element touches: elsewhere the dense loop added `f·0`,
+            // which leaves the sum unchanged.
+            let mut mask = (mu | ml) & ((1u8 << NMAX) - 1);
+            while mask != 0 {
+                let i = mask.trailing_zeros() as usize;
+                gen[i] += s.f * m.lever[idx][i];
+                mask &= mask - 1;
+            }
+            if REC {
+                rec[idx] = s;
+            }
+            if let Some(r) = e.lower.road {
+                pw[0] += s.f * k.inp.dz_road[r as usize & (RMAX - 1)];
+            }
+            pw[1] += s.p_ext;
+            pw[2] += s.p_diss;
+        }
+    }
+}
+
+/// Every state index the integrator advances for layout `L`: its positions, velocities
+/// and the three energy integrals.
+#[inline(always)]
+fn for_active<L: Layout>(mut f: impl FnMut(usize)) {
+    for i in 0..L::N.min(NMAX) {
+        f(i);
+    }
+    for i in NMAX..NMAX + L::N.min(NMAX) {
+        f(i);
+    }
+    for i in 2 * NMAX..NY {
+        f(i);
+    }
 }
 
 /// Bits of the DOFs a point's coefficients involve.
@@ -193,6 +352,10 @@ impl Mech {
         assert!(self.ne < EMAX, "too many elements");
         self.upper_dofs[self.ne] = dof_mask(&e.upper);
         self.lower_dofs[self.ne] = dof_mask(&e.lower);
+        for i in 0..NMAX {
+            self.lever[self.ne][i] = e.upper.c[i] - e.lower.c[i];
+        }
+        self.layout = LayoutId::Generic;
         self.elems[self.ne] = e;
         self.ne += 1;
         self.ne - 1
@@ -215,10 +378,41 @@ impl Mech {
         (d, dv)
     }
 
+    /// Run the compiled force loop of layout `L` if the elements fit its pattern (else the
+    /// generic one); call after the last [`Mech::push`]. Returns whether it fits.
+    pub fn use_layout<L: Layout>(&mut self) -> bool {
+        let fits = L::N == self.n
+            && L::SHAPES.len() == self.ne
+            && L::SHAPES.iter().enumerate().all(|(i, s)| {
+                let e = &self.elems[i];
+                self.upper_dofs[i] & !s.up == 0
+                    && self.lower_dofs[i] & !s.lo == 0
+                    && e.lower.road.map_or(-1, |r| r as i8) == s.road
+                    && e.ext.map_or(-1, |j| j as i8) == s.ext
+                    && e.unilateral == s.unilateral
+            });
+        self.layout = if fits { L::ID } else { LayoutId::Generic };
+        fits
+    }
+
     /// The force law of one element.
     #[inline]
     pub fn element_state(&self, idx: usize, d: f64, v: f64, inp: &Inputs) -> ElementState {
         let e = &self.elems[idx];
+        self.force_law(e, d, v, e.ext.map(|j| inp.u[j as usize]), e.unilateral)
+    }
+
+    /// The force law of element `e` at extension `d` and rate `v`, with the external force
+    /// `u` if it has one (`unilateral` is `e.unilateral`, a constant in a compiled layout).
+    #[inline(always)]
+    fn force_law(
+        &self,
+        e: &Element,
+        d: f64,
+        v: f64,
+        u: Option<f64>,
+        unilateral: bool,
+    ) -> ElementState {
         let c = if v > 0.0 { e.c_rebound } else { e.c_bound };
         let f_spring = -e.k * d;
         let mut f = f_spring - c * v;
@@ -229,13 +423,12 @@ impl Mech {
             p_diss += ff * v;
         }
         let mut p_ext = 0.0;
-        if let Some(j) = e.ext {
-            let u = inp.u[j as usize];
+        if let Some(u) = u {
             f += u;
             p_ext = u * v;
         }
         let mut lifted = false;
-        if e.unilateral && self.lift_off && e.preload + f < 0.0 {
+        if unilateral && self.lift_off && e.preload + f < 0.0 {
             // The tyre leaves the road: it carries no load. (The energy integrals are not
             // meaningful across a lift-off; the balance is only asserted without it.)
             f = -e.preload;
@@ -252,63 +445,112 @@ impl Mech {
         }
     }
 
-    /// State derivative. `dy[NMAX..2NMAX]` are the accelerations. With `record`, the
-    /// state of every element is kept (the plant's metrics need the tyre forces at exactly
-    /// this state, and recomputing them would cost a sixth of a sub-step).
+    /// One element of a compiled layout (pattern in the const parameters): the generic
+    /// loop's arithmetic with constant DOF indices. Only the layouts' `forces` call it.
+    #[doc(hidden)]
     #[inline(always)]
-    fn deriv(
+    pub fn element_fixed<
+        const REC: bool,
+        const UP: u8,
+        const LO: u8,
+        const ROAD: i8,
+        const EXT: i8,
+        const UNI: bool,
+    >(
+        &self,
+        idx: usize,
+        k: &Kin,
+        gen: &mut [f64; NMAX],
+        pw: &mut [f64; 3],
+        rec: &mut [ElementState; EMAX],
+    ) {
+        let e = &self.elems[idx];
+        let (mut du, mut vu, mut dl, mut vl) = (0.0, 0.0, 0.0, 0.0);
+        for i in 0..NMAX {
+            if UP >> i & 1 == 1 {
+                du += e.upper.c[i] * k.q[i];
+                vu += e.upper.c[i] * k.v[i];
+            }
+        }
+        for i in 0..NMAX {
+            if LO >> i & 1 == 1 {
+                dl += e.lower.c[i] * k.q[i];
+                vl += e.lower.c[i] * k.v[i];
+            }
+        }
+        let (mut d, mut v) = (du - dl, vu - vl);
+        let r = ROAD as usize & (RMAX - 1);
+        if ROAD >= 0 {
+            d -= k.inp.z_road[r] + k.inp.dz_road[r] * k.tau;
+            v -= k.inp.dz_road[r];
+        }
+        let u = (EXT >= 0).then(|| k.inp.u[EXT as usize & (UMAX - 1)]);
+        let s = self.force_law(e, d, v, u, UNI);
+        for i in 0..NMAX {
+            if (UP | LO) >> i & 1 == 1 {
+                gen[i] += s.f * self.lever[idx][i];
+            }
+        }
+        if REC {
+            rec[idx] = s;
+        }
+        if ROAD >= 0 {
+            pw[0] += s.f * k.inp.dz_road[r];
+        }
+        // (an element without external force adds p_ext = +0, which changes no sum)
+        if EXT >= 0 {
+            pw[1] += s.p_ext;
+        }
+        pw[2] += s.p_diss;
+    }
+
+    /// State derivative with the force loop of layout `L`. `dy[NMAX..2NMAX]` are the
+    /// accelerations; only the DOFs of `L` are written (the others are left as they are:
+    /// 0). With `REC`, the state of every element is kept in `rec` (the plant's metrics
+    /// and outputs need the tyre forces at exactly this state, and recomputing them would
+    /// cost a sixth of a sub-step).
+    #[inline(always)]
+    pub fn derivative_with<L: Layout, const REC: bool>(
         &self,
         y: &[f64; NY],
         inp: &Inputs,
         tau: f64,
         dy: &mut [f64; NY],
-        mut record: Option<&mut [ElementState; EMAX]>,
+        rec: &mut [ElementState; EMAX],
     ) {
+        let mut k = Kin {
+            q: [0.0; NMAX],
+            v: [0.0; NMAX],
+            inp,
+            tau,
+        };
+        k.q.copy_from_slice(&y[..NMAX]);
+        k.v.copy_from_slice(&y[NMAX..2 * NMAX]);
         let mut gen = [0.0; NMAX];
-        let (mut p_road, mut p_ext, mut p_diss) = (0.0, 0.0, 0.0);
-        for (idx, e) in self.elems[..self.ne].iter().enumerate() {
-            let (d, v) = self.rel(idx, y, inp, tau);
-            let s = self.element_state(idx, d, v, inp);
-            // Only the DOFs the element touches: elsewhere the dense loop added `f·0`,
-            // which leaves the sum unchanged.
-            let mut m = (self.upper_dofs[idx] | self.lower_dofs[idx]) & ((1u8 << NMAX) - 1);
-            while m != 0 {
-                let i = m.trailing_zeros() as usize;
-                gen[i] += s.f * (e.upper.c[i] - e.lower.c[i]);
-                m &= m - 1;
-            }
-            if let Some(r) = record.as_deref_mut() {
-                r[idx] = s;
-            }
-            if let Some(r) = e.lower.road {
-                p_road += s.f * inp.dz_road[r as usize];
-            }
-            p_ext += s.p_ext;
-            p_diss += s.p_diss;
-        }
-        for i in 0..NMAX {
+        let mut pw = [0.0; 3];
+        L::forces::<REC>(self, &k, &mut gen, &mut pw, rec);
+        for i in 0..L::N.min(NMAX) {
             dy[i] = y[NMAX + i];
             dy[NMAX + i] = gen[i] * self.inv_mass[i];
         }
-        dy[2 * NMAX] = p_road;
-        dy[2 * NMAX + 1] = p_ext;
-        dy[2 * NMAX + 2] = p_diss;
+        dy[2 * NMAX..].copy_from_slice(&pw);
     }
 
     /// Accelerations at state `y` with the inputs `inp` at the end of the step (`τ = h`).
     pub fn accelerations(&self, y: &[f64; NY], inp: &Inputs, tau: f64) -> [f64; NMAX] {
         let mut dy = [0.0; NY];
-        self.deriv(y, inp, tau, &mut dy, None);
+        self.derivative(y, inp, tau, &mut dy);
         let mut a = [0.0; NMAX];
         a.copy_from_slice(&dy[NMAX..2 * NMAX]);
         a
     }
 
     /// State derivative `dy = f(y)` at `τ` into the held step (`dy[NMAX..2NMAX]` are the
-    /// accelerations).
+    /// accelerations), by the generic loop.
     #[inline]
     pub fn derivative(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
-        self.deriv(y, inp, tau, dy, None)
+        let mut unused = [ElementState::default(); EMAX];
+        self.derivative_with::<Generic, false>(y, inp, tau, dy, &mut unused)
     }
 
     /// [`Mech::derivative`], keeping the state of every element at `y` in `elements`.
@@ -321,35 +563,43 @@ impl Mech {
         dy: &mut [f64; NY],
         elements: &mut [ElementState; EMAX],
     ) {
-        self.deriv(y, inp, tau, dy, Some(elements))
+        self.derivative_with::<Generic, true>(y, inp, tau, dy, elements)
     }
 
     /// One classical RK4 step of length `hs` from `τ`, with `k1 = f(y, τ)` given (the
     /// caller has it: it is the derivative at the end of the previous sub-step, which the
-    /// outputs need anyway — this saves one of five evaluations per sub-step).
+    /// outputs need anyway — this saves one of five evaluations per sub-step). Generic
+    /// loop; [`Mech::rk4_substep_with`] for a compiled layout.
     ///
     /// Written here rather than taken from an ODE crate (ode_solvers, etc.): it is twenty
     /// lines, and a crate's stepper evaluates `k1` itself, cannot hand back the element
     /// forces of its last evaluation (which the metrics reuse), and would tie the FMU
     /// state's byte image to its types.
     pub fn rk4_substep(&self, y: &mut [f64; NY], inp: &Inputs, tau: f64, hs: f64, k1: &[f64; NY]) {
+        self.rk4_substep_with::<Generic>(y, inp, tau, hs, k1)
+    }
+
+    /// [`Mech::rk4_substep`] with the force loop of layout `L`, over its DOFs only (the
+    /// state entries of absent DOFs stay as they are).
+    #[inline(always)]
+    pub fn rk4_substep_with<L: Layout>(
+        &self,
+        y: &mut [f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        hs: f64,
+        k1: &[f64; NY],
+    ) {
         let (mut k2, mut k3, mut k4) = ([0.0; NY], [0.0; NY], [0.0; NY]);
-        let mut tmp = [0.0; NY];
-        for i in 0..NY {
-            tmp[i] = y[i] + 0.5 * hs * k1[i];
-        }
-        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k2, None);
-        for i in 0..NY {
-            tmp[i] = y[i] + 0.5 * hs * k2[i];
-        }
-        self.deriv(&tmp, inp, tau + 0.5 * hs, &mut k3, None);
-        for i in 0..NY {
-            tmp[i] = y[i] + hs * k3[i];
-        }
-        self.deriv(&tmp, inp, tau + hs, &mut k4, None);
-        for i in 0..NY {
-            y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]);
-        }
+        let mut unused = [ElementState::default(); EMAX];
+        let mut tmp = *y;
+        for_active::<L>(|i| tmp[i] = y[i] + 0.5 * hs * k1[i]);
+        self.derivative_with::<L, false>(&tmp, inp, tau + 0.5 * hs, &mut k2, &mut unused);
+        for_active::<L>(|i| tmp[i] = y[i] + 0.5 * hs * k2[i]);
+        self.derivative_with::<L, false>(&tmp, inp, tau + 0.5 * hs, &mut k3, &mut unused);
+        for_active::<L>(|i| tmp[i] = y[i] + hs * k3[i]);
+        self.derivative_with::<L, false>(&tmp, inp, tau + hs, &mut k4, &mut unused);
+        for_active::<L>(|i| y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
 
     /// Advance `y` by `h` with `nsub` RK4 sub-steps, starting `tau0` into the held
@@ -360,7 +610,7 @@ impl Mech {
         let mut k1 = [0.0; NY];
         for s in 0..nsub {
             let tau = tau0 + s as f64 * hs;
-            self.deriv(y, inp, tau, &mut k1, None);
+            self.derivative(y, inp, tau, &mut k1);
             self.rk4_substep(y, inp, tau, hs, &k1);
         }
     }
@@ -475,6 +725,18 @@ impl Mech {
         for (idx, el) in self.elems[..self.ne].iter().enumerate() {
             let (d, _) = self.rel(idx, y, inp, tau);
             e += 0.5 * el.k * d * d;
+        }
+        e
+    }
+
+    /// [`Mech::stored_energy`] from the element states at `y` (their `d`).
+    pub fn stored_energy_of(&self, y: &[f64; NY], elements: &[ElementState; EMAX]) -> f64 {
+        let mut e = 0.0;
+        for i in 0..self.n.min(NMAX) {
+            e += 0.5 * self.mass[i] * y[NMAX + i] * y[NMAX + i];
+        }
+        for (el, s) in self.elems[..self.ne.min(EMAX)].iter().zip(elements) {
+            e += 0.5 * el.k * s.d * s.d;
         }
         e
     }

@@ -1,8 +1,11 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
-use crate::mech::{ElementState, Inputs, Mech, Point, EMAX, NMAX, NY};
+use crate::mech::{ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX, NMAX, NY};
 use crate::metrics::{TyreForceMetrics, WkRms};
+use crate::vehicles::{
+    FullCarLayout, HalfTruckLayout, PitchPlaneLayout, QuarterCarLayout, SeatLayout,
+};
 use serde::{Deserialize, Serialize};
 
 /// Maximum number of corners (full car: 4).
@@ -230,24 +233,38 @@ impl Plant {
     /// Advance from `t` by `h` with the inputs held. No allocation. The metrics and the
     /// lift-off detection see every RK4 sub-step; the port outputs are those at `t + h`.
     pub fn step(&mut self, t: f64, h: f64) {
+        match self.mech.layout {
+            LayoutId::Generic => self.step_with::<Generic>(t, h),
+            LayoutId::QuarterCar => self.step_with::<QuarterCarLayout>(t, h),
+            LayoutId::PitchPlane => self.step_with::<PitchPlaneLayout>(t, h),
+            LayoutId::FullCar => self.step_with::<FullCarLayout>(t, h),
+            LayoutId::HalfTruck => self.step_with::<HalfTruckLayout>(t, h),
+            LayoutId::Seat => self.step_with::<SeatLayout>(t, h),
+        }
+    }
+
+    /// [`Plant::step`] with the force loop of layout `L`.
+    fn step_with<L: Layout>(&mut self, t: f64, h: f64) {
         self.t = t;
         let n = self.substeps(h);
         let hs = h / n as f64;
         let mut k = [0.0; NY];
         let mut elements = [ElementState::default(); EMAX];
-        self.mech.derivative(&self.y, &self.inp, 0.0, &mut k);
+        self.mech
+            .derivative_with::<L, false>(&self.y, &self.inp, 0.0, &mut k, &mut elements);
         for s in 0..n {
             let tau0 = s as f64 * hs;
-            self.mech.rk4_substep(&mut self.y, &self.inp, tau0, hs, &k);
+            self.mech
+                .rk4_substep_with::<L>(&mut self.y, &self.inp, tau0, hs, &k);
             let tau = (s + 1) as f64 * hs;
             // derivative at the new state: its accelerations for the outputs and metrics,
-            // the element forces for the metrics, and the first RK4 stage of the next
-            // sub-step
+            // the element forces for the metrics and outputs, and the first RK4 stage of
+            // the next sub-step
             self.mech
-                .derivative_recording(&self.y, &self.inp, tau, &mut k, &mut elements);
+                .derivative_with::<L, true>(&self.y, &self.inp, tau, &mut k, &mut elements);
             self.qdd.copy_from_slice(&k[NMAX..2 * NMAX]);
             if s + 1 == n {
-                self.fill(tau);
+                self.fill_from(&elements);
             } else {
                 self.sample(&elements);
             }
@@ -294,12 +311,21 @@ impl Plant {
 
     /// Port outputs from the state and `self.qdd`, `τ` into the held step.
     fn fill(&mut self, tau: f64) {
+        let mut elements = [ElementState::default(); EMAX];
+        for idx in 0..self.mech.ne.min(EMAX) {
+            elements[idx] = self.mech.element_at(idx, &self.y, &self.inp, tau);
+        }
+        self.fill_from(&elements);
+    }
+
+    /// Port outputs from the state, `self.qdd` and the state of every element there (the
+    /// last derivative evaluation of a step recorded them: the same numbers
+    /// [`Mech::element_at`] gives).
+    fn fill_from(&mut self, elements: &[ElementState; EMAX]) {
         for c in 0..self.nc {
             let map = self.corners[c];
             let e = &self.mech.elems[map.susp as usize];
-            let s = self
-                .mech
-                .element_at(map.susp as usize, &self.y, &self.inp, tau);
+            let s = elements[map.susp as usize];
             let (v_body, a_body) = self
                 .mech
                 .point_motion(&e.upper, &self.y, &self.qdd, &self.inp);
@@ -318,7 +344,7 @@ impl Plant {
             o.f_spring_static = e.preload;
             match map.tyre {
                 Some(t) => {
-                    let ts = self.mech.element_at(t as usize, &self.y, &self.inp, tau);
+                    let ts = elements[t as usize];
                     o.f_tyre_dyn = ts.f;
                     o.static_load = self.mech.elems[t as usize].preload;
                     if ts.lifted && !o.lifted {
@@ -338,7 +364,7 @@ impl Plant {
             let pt = self.points[p];
             self.acc[p] = self.mech.point_motion(&pt, &self.y, &self.qdd, &self.inp).1;
         }
-        self.energy_stored = self.mech.stored_energy(&self.y, &self.inp, tau);
+        self.energy_stored = self.mech.stored_energy_of(&self.y, elements);
     }
 
     /// The integrated state must stay finite (the layer checks the outputs).

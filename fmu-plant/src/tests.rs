@@ -1008,3 +1008,64 @@ fn outputs_bit_identical_over_3000_steps() {
         assert_eq!(*hash, want, "{name}: outputs changed");
     }
 }
+
+/// Every vehicle runs its compiled force loop, with the default parameters and with a
+/// lever arm of 0 (a pattern entry whose coefficient is 0 still fits), and the compiled
+/// loop gives the generic loop's outputs bit for bit.
+#[test]
+fn every_vehicle_runs_its_compiled_layout() {
+    use crate::mech::LayoutId;
+    let layouts = [
+        QuarterCar::default().plant.mech.layout,
+        HalfCar::default().plant.mech.layout,
+        Motorcycle::default().plant.mech.layout,
+        FullCar::default().plant.mech.layout,
+        HalfTruck::default().plant.mech.layout,
+        Seat::default().plant.mech.layout,
+    ];
+    assert_eq!(
+        layouts,
+        [
+            LayoutId::QuarterCar,
+            LayoutId::PitchPlane,
+            LayoutId::PitchPlane,
+            LayoutId::FullCar,
+            LayoutId::HalfTruck,
+            LayoutId::Seat
+        ]
+    );
+    let mut t = HalfTruck::default();
+    t.p.l4 = 0.0;
+    t.init(0.0).unwrap();
+    assert_eq!(t.plant.mech.layout, LayoutId::HalfTruck);
+    let mut generic = t.clone();
+    generic.plant.mech.layout = LayoutId::Generic;
+    for k in 0..2000 {
+        let time = k as f64 * 1e-3;
+        for m in [&mut t, &mut generic] {
+            m.plant.inp.z_road = [
+                0.06 * (60.0 * time).sin(),
+                0.0,
+                0.02 * (23.0 * time).cos(),
+                0.0,
+            ];
+            m.plant.inp.dz_road = [
+                3.6 * (60.0 * time).cos(),
+                0.0,
+                -0.46 * (23.0 * time).sin(),
+                0.0,
+            ];
+            m.plant.inp.u = [300.0 * (5.0 * time).sin(), -200.0, 0.0, 0.0];
+            m.do_step(time, 1e-3).unwrap();
+        }
+        assert_eq!(
+            t.plant.y.map(f64::to_bits),
+            generic.plant.y.map(f64::to_bits)
+        );
+        assert_eq!(
+            t.plant.energy_stored.to_bits(),
+            generic.plant.energy_stored.to_bits()
+        );
+    }
+    assert!(t.plant.lift_off_count > 0, "the run should lift a tyre off");
+}

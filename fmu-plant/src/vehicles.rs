@@ -92,6 +92,61 @@ impl Axle {
     }
 }
 
+// The compiled force loops of the vehicles below, one element per row in the order the
+// builders push them: (upper DOF bits, lower DOF bits, road input, damper input,
+// unilateral); -1 = none. A builder whose elements do not fit runs the generic loop
+// (`Mech::use_layout`; `tests::every_vehicle_runs_its_compiled_layout` checks they fit).
+crate::layout!(
+    /// Quarter car: body 0, wheel 1.
+    QuarterCarLayout, QuarterCar, n = 2, [
+        (0b01, 0b10, -1, 0, false),
+        (0b10, 0, 0, -1, true),
+    ]
+);
+crate::layout!(
+    /// Half car and motorcycle: heave 0, pitch 1, wheels 2 (front) and 3 (rear).
+    PitchPlaneLayout, PitchPlane, n = 4, [
+        (0b0011, 0b0100, -1, 0, false),
+        (0b0011, 0b1000, -1, 1, false),
+        (0b0100, 0, 0, -1, true),
+        (0b1000, 0, 1, -1, true),
+    ]
+);
+crate::layout!(
+    /// Full car: heave 0, pitch 1, roll 2, wheels 3–6.
+    FullCarLayout, FullCar, n = 7, [
+        (0b000_0111, 0b000_1000, -1, 0, false),
+        (0b000_0111, 0b001_0000, -1, 1, false),
+        (0b000_0111, 0b010_0000, -1, 2, false),
+        (0b000_0111, 0b100_0000, -1, 3, false),
+        (0b000_1000, 0, 0, -1, true),
+        (0b001_0000, 0, 1, -1, true),
+        (0b010_0000, 0, 2, -1, true),
+        (0b100_0000, 0, 3, -1, true),
+    ]
+);
+crate::layout!(
+    /// Half truck: tractor heave 0 and pitch 1, trailer heave 2 and pitch 3, wheels 4–6;
+    /// the articulation last.
+    HalfTruckLayout, HalfTruck, n = 7, [
+        (0b000_0011, 0b001_0000, -1, -1, false),
+        (0b000_0011, 0b010_0000, -1, 0, false),
+        (0b000_1100, 0b100_0000, -1, 1, false),
+        (0b001_0000, 0, 0, -1, true),
+        (0b010_0000, 0, 1, -1, true),
+        (0b100_0000, 0, 2, -1, true),
+        (0b000_1100, 0b000_0011, -1, -1, false),
+    ]
+);
+crate::layout!(
+    /// Seat: frame 0 on the floor, upper 1 and lower 2 body masses on the frame.
+    SeatLayout, Seat, n = 3, [
+        (0b001, 0, 0, 0, false),
+        (0b010, 0b001, -1, -1, false),
+        (0b100, 0b001, -1, -1, false),
+    ]
+);
+
 /// The built system of one vehicle.
 pub struct Built {
     pub mech: Mech,
@@ -163,6 +218,7 @@ impl QuarterCarParams {
         let mut m = Mech::new(&[self.m_s, a.m_u], &[-self.m_s * G, -a.m_u * G]);
         let s = m.push(a.suspension(Point::dof(0), 1, Some(0)));
         let t = m.push(a.tyre(1, 0));
+        m.use_layout::<QuarterCarLayout>();
         Ok(Built {
             mech: m,
             corners: vec![CornerMap {
@@ -288,6 +344,7 @@ impl PitchPlaneParams {
         let sr = m.push(r.suspension(rear_body, 3, Some(1)));
         let tf = m.push(f.tyre(2, 0));
         let tr = m.push(r.tyre(3, 1));
+        m.use_layout::<PitchPlaneLayout>();
         Ok(Built {
             mech: m,
             corners: vec![
@@ -412,6 +469,7 @@ impl FullCarParams {
                 tyre: Some(t as u8),
             });
         }
+        m.use_layout::<FullCarLayout>();
         Ok(Built {
             mech: m,
             corners,
@@ -571,6 +629,7 @@ impl HalfTruckParams {
             susp: s as u8,
             tyre: Some(t as u8),
         };
+        m.use_layout::<HalfTruckLayout>();
         Ok(Built {
             mech: m,
             corners: vec![c(ss, ts), c(sd, td), c(st, tt)],
@@ -677,6 +736,7 @@ impl SeatParams {
                 ..Default::default()
             });
         }
+        m.use_layout::<SeatLayout>();
         Ok(Built {
             mech: m,
             corners: vec![CornerMap {
