@@ -201,6 +201,9 @@ pub struct Instance<M: Model> {
     pub(crate) core: Core<M>,
     /// Backing store of the last `fmi2GetString` answer.
     strings: Vec<CString>,
+    /// The getter of every Real output, gathered once: the guard after each step reads
+    /// them without walking the whole variable table.
+    real_outputs: Vec<fn(&M) -> f64>,
 }
 
 /// Everything that an FMU state snapshot captures.
@@ -266,6 +269,14 @@ impl<M: Model> Instance<M> {
             guid,
             core: Core::new(),
             strings: Vec::new(),
+            real_outputs: M::VARIABLES
+                .iter()
+                .filter(|v| v.causality == Causality::Output)
+                .filter_map(|v| match v.access {
+                    Access::Real(get, _) => Some(get),
+                    _ => None,
+                })
+                .collect(),
         }
     }
 
@@ -625,7 +636,18 @@ impl<M: Model> Slave for Instance<M> {
             .map_err(|e| model_failed(format!("fmi2DoStep at t = {t}: {e}")))?;
         self.core.time = t + h;
         self.core.outputs_stale = false;
-        check_finite(&self.core.model, false)
+        // The guard of every step: all Real outputs and the hidden state finite. The
+        // common case is one pass without a branch per value; only a failure walks the
+        // table to name the first offender.
+        let model = &self.core.model;
+        let outputs_finite = self
+            .real_outputs
+            .iter()
+            .fold(true, |ok, get| ok & get(model).is_finite());
+        if outputs_finite && model.check_finite().is_ok() {
+            return Ok(());
+        }
+        check_finite(model, false)
             .map_err(|e| model_failed(format!("fmi2DoStep from t = {t} by h = {h}: {e}")))
     }
 

@@ -69,12 +69,12 @@ macro_rules! plant_table {
                 Var::calculated_parameter(concat!($cn, ".f_spring_static"), "N", "Static suspension spring force on the body", |m: &Self| m.plant.out[$ci].f_spring_static),
             )*
             $(
-                Var::output(concat!($tn, ".f_tyre_rms"), "N", "Running RMS of f_tyre_dyn since metrics_start", |m: &Self| m.plant.tyre_metrics[$ti].rms()),
+                Var::output(concat!($tn, ".f_tyre_rms"), "N", "Running RMS of f_tyre_dyn since metrics_start", |m: &Self| m.plant.metric_out.tyre_rms[$ti]),
                 Var::output(concat!($tn, ".f_tyre_max"), "N", "Maximum |f_tyre_dyn| since metrics_start", |m: &Self| m.plant.tyre_metrics[$ti].max_abs()),
-                Var::output(concat!($tn, ".damage"), "", "Road-damage measure (dimensionless): mean of ((static + dynamic tyre force)/static load)^4 since metrics_start (fourth-power law; 1 = static load only)", |m: &Self| m.plant.tyre_metrics[$ti].damage()),
+                Var::output(concat!($tn, ".damage"), "", "Road-damage measure (dimensionless): mean of ((static + dynamic tyre force)/static load)^4 since metrics_start (fourth-power law; 1 = static load only)", |m: &Self| m.plant.metric_out.damage[$ti]),
             )*
             $(
-                Var::output(concat!($pn, ".aw"), "m/s2", "Running ISO 2631-1 Wk-weighted RMS vertical acceleration at this measuring point since metrics_start", |m: &Self| m.plant.wk[$pi].rms()),
+                Var::output(concat!($pn, ".aw"), "m/s2", "Running ISO 2631-1 Wk-weighted RMS vertical acceleration at this measuring point since metrics_start", |m: &Self| m.plant.metric_out.aw[$pi]),
             )*
             $(
                 Var::calculated_parameter($mn, "Hz", "Undamped natural frequency of the linear model (mass and stiffness matrices, passive dampers ignored), in ascending order", |m: &Self| m.plant.f_nat[$mi]),

@@ -375,7 +375,7 @@ impl WkFilter {
 
 /// The sample history an accumulator needs: last sample, and the part of the interval to the
 /// new sample that lies after the start time.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Window {
     t_start: f64,
     has_prev: bool,
@@ -389,6 +389,8 @@ struct Active {
     dt: f64,
     xa: f64,
     xb: f64,
+    /// `xa` is the previous sample itself (not interpolated at the start time).
+    xa_is_prev: bool,
 }
 
 impl Window {
@@ -417,7 +419,8 @@ impl Window {
         if !has_prev || t <= self.t_start {
             return None;
         }
-        let (ta, xa) = if t0 >= self.t_start {
+        let xa_is_prev = t0 >= self.t_start;
+        let (ta, xa) = if xa_is_prev {
             (t0, x0)
         } else {
             let s = (self.t_start - t0) / (t - t0);
@@ -425,7 +428,12 @@ impl Window {
         };
         let dt = t - ta;
         self.elapsed += dt;
-        Some(Active { dt, xa, xb: x })
+        Some(Active {
+            dt,
+            xa,
+            xb: x,
+            xa_is_prev,
+        })
     }
 
     /// Whether the last recorded sample is at or after the start time.
@@ -465,12 +473,20 @@ impl RunningStats {
 
     /// New sample `x` at time `t`.
     pub fn update(&mut self, t: f64, x: f64) {
-        if let Some(a) = self.win.advance(t, x) {
+        self.update_active(t, x);
+    }
+
+    /// [`RunningStats::update`], handing back the active part of the interval (for a
+    /// companion accumulator over the same samples).
+    fn update_active(&mut self, t: f64, x: f64) -> Option<Active> {
+        let a = self.win.advance(t, x);
+        if let Some(a) = &a {
             self.integral_sq += 0.5 * a.dt * (a.xa * a.xa + a.xb * a.xb);
         }
         if self.win.sample_counts() {
             self.max_abs = self.max_abs.max(x.abs());
         }
+        a
     }
 
     /// RMS since the start time (0 before any time has accumulated).
@@ -508,6 +524,8 @@ pub struct FourthPowerDamage {
     f_static: f64,
     win: Window,
     integral: f64,
+    /// `instantaneous(x_prev)`: the next interval starts with it (one division saved).
+    prev_fourth: f64,
 }
 
 impl Default for FourthPowerDamage {
@@ -517,6 +535,7 @@ impl Default for FourthPowerDamage {
             f_static: 1.0,
             win: Window::new(0.0),
             integral: 0.0,
+            prev_fourth: 0.0,
         }
     }
 }
@@ -537,6 +556,7 @@ impl FourthPowerDamage {
             f_static,
             win: Window::new(t_start),
             integral: 0.0,
+            prev_fourth: 0.0,
         })
     }
 
@@ -549,9 +569,23 @@ impl FourthPowerDamage {
 
     /// New dynamic tyre force sample `f_dyn` (N, positive = more load) at time `t`.
     pub fn update(&mut self, t: f64, f_dyn: f64) {
-        if let Some(a) = self.win.advance(t, f_dyn) {
-            self.integral += 0.5 * a.dt * (self.instantaneous(a.xa) + self.instantaneous(a.xb));
+        let a = self.win.advance(t, f_dyn);
+        self.accumulate(a, f_dyn);
+    }
+
+    /// Integrate the active part `a` of the interval to the new sample `f_dyn` (the
+    /// window has already advanced to it).
+    fn accumulate(&mut self, a: Option<Active>, f_dyn: f64) {
+        let fourth = self.instantaneous(f_dyn);
+        if let Some(a) = a {
+            let start = if a.xa_is_prev {
+                self.prev_fourth
+            } else {
+                self.instantaneous(a.xa)
+            };
+            self.integral += 0.5 * a.dt * (start + fourth);
         }
+        self.prev_fourth = fourth;
     }
 
     /// Mean normalised fourth-power force since the start time (1 = static load only;
@@ -636,8 +670,11 @@ impl TyreForceMetrics {
 
     /// New dynamic tyre force sample (N) at time `t`.
     pub fn update(&mut self, t: f64, f_dyn: f64) {
-        self.stats.update(t, f_dyn);
-        self.damage.update(t, f_dyn);
+        // Both accumulators see the same samples from the same start time: their windows
+        // advance identically, so one advance serves both.
+        let a = self.stats.update_active(t, f_dyn);
+        self.damage.win = self.stats.win;
+        self.damage.accumulate(a, f_dyn);
     }
 
     /// RMS dynamic tyre force since the start time (N).

@@ -100,6 +100,18 @@ pub struct Plant {
     // ---- online metrics (updated after every RK4 sub-step) ----
     pub wk: [WkRms; PMAX],
     pub tyre_metrics: [TyreForceMetrics; CMAX],
+    /// The metrics' output values, computed once per step (a master reads them, and the
+    /// guard checks them, at least once per step; each is a division or a square root).
+    pub metric_out: MetricOutputs,
+}
+
+/// [`WkRms::rms`], [`TyreForceMetrics::rms`] and [`TyreForceMetrics::damage`] at the end
+/// of the last step (or at initialization).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct MetricOutputs {
+    pub aw: [f64; PMAX],
+    pub tyre_rms: [f64; CMAX],
+    pub damage: [f64; CMAX],
 }
 
 impl Default for Plant {
@@ -126,6 +138,7 @@ impl Default for Plant {
             t: 0.0,
             wk: Default::default(),
             tyre_metrics: Default::default(),
+            metric_out: MetricOutputs::default(),
         }
     }
 }
@@ -193,7 +206,18 @@ impl Plant {
                 .map_err(|e| format!("static load of corner {c}: {e}"))?;
             self.tyre_metrics[c].update(start_time, self.out[c].f_tyre_dyn);
         }
+        self.refresh_metric_outputs();
         Ok(())
+    }
+
+    fn refresh_metric_outputs(&mut self) {
+        for p in 0..self.np {
+            self.metric_out.aw[p] = self.wk[p].rms();
+        }
+        for c in 0..self.nc {
+            self.metric_out.tyre_rms[c] = self.tyre_metrics[c].rms();
+            self.metric_out.damage[c] = self.tyre_metrics[c].damage();
+        }
     }
 
     /// Sub-steps for a communication step `h`: as many as `dt_max` asks for, or as the
@@ -270,6 +294,7 @@ impl Plant {
             }
             self.update_metrics(t + tau);
         }
+        self.refresh_metric_outputs();
     }
 
     /// The signals the metrics and the lift-off counter need, from the element states of
@@ -369,6 +394,10 @@ impl Plant {
 
     /// The integrated state must stay finite (the layer checks the outputs).
     pub fn check_finite(&self) -> Result<(), String> {
+        // one pass without a branch per value (this runs after every step)
+        if self.y.iter().fold(true, |ok, x| ok & x.is_finite()) {
+            return Ok(());
+        }
         match self.y.iter().position(|x| !x.is_finite()) {
             None => Ok(()),
             Some(i) => Err(format!(
