@@ -204,6 +204,9 @@ pub struct Instance<M: Model> {
     /// The getter of every Real output, gathered once: the guard after each step reads
     /// them without walking the whole variable table.
     real_outputs: Vec<fn(&M) -> f64>,
+    /// The getter of each value reference that is a Real variable (`fmi2GetReal` checks
+    /// a reference and finds its getter with one lookup).
+    real_getters: Vec<Option<fn(&M) -> f64>>,
 }
 
 /// Everything that an FMU state snapshot captures.
@@ -273,6 +276,13 @@ impl<M: Model> Instance<M> {
                 .iter()
                 .filter(|v| v.causality == Causality::Output)
                 .filter_map(|v| match v.access {
+                    Access::Real(get, _) => Some(get),
+                    _ => None,
+                })
+                .collect(),
+            real_getters: M::VARIABLES
+                .iter()
+                .map(|v| match v.access {
                     Access::Real(get, _) => Some(get),
                     _ => None,
                 })
@@ -656,6 +666,20 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn get_real(&mut self, vr: &[fmi2ValueReference], out: &mut [f64]) -> Outcome {
+        let real =
+            |r: &fmi2ValueReference| matches!(self.real_getters.get(*r as usize), Some(Some(_)));
+        if vr.iter().all(real) {
+            // The common call: every reference a Real. Same order as `get_values` (all
+            // checked, then brought up to date, then read), one table lookup per value.
+            self.refresh()?;
+            for (&r, slot) in vr.iter().zip(out.iter_mut()) {
+                if let Some(Some(get)) = self.real_getters.get(r as usize) {
+                    *slot = get(&self.core.model);
+                }
+            }
+            return Ok(());
+        }
+        // some reference is not a Real variable: the general path names it
         self.get_values(
             "fmi2GetReal",
             model_description::VarType::Real,

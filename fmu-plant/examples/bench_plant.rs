@@ -67,9 +67,12 @@ impl<const N: usize> DenseRk4<N> {
     }
 }
 
-/// Every Real input gets a slow small sine (the cost does not depend on the values).
+/// Every Real input gets a slow small triangle wave, 1.5 Hz, phase by input (the cost does
+/// not depend on the values; a triangle instead of a sine keeps the harness's own cost —
+/// a libm `sin` per input, ~10 % of a small plant's figure — out of the FMU's figure).
 fn input(k: usize, t: f64) -> f64 {
-    1e-3 * (std::f64::consts::TAU * 1.5 * t + k as f64).sin()
+    let phase = 1.5 * t + 0.16 * k as f64;
+    1e-3 * (4.0 * (phase - (phase + 0.5).floor()).abs() - 1.0)
 }
 
 fn row<M: Model, const N: usize>(lib: &Library, mech: &Mech, substeps: usize) {

@@ -211,6 +211,10 @@ pub trait Layout {
 pub struct Kin<'a> {
     pub q: [f64; NMAX],
     pub v: [f64; NMAX],
+    /// `(q_i, v_i)` side by side: the compiled loops compute an element's extension and
+    /// its rate with the same coefficients in one two-lane operation (each lane is the
+    /// scalar IEEE operation, so the numbers are those of the scalar loop).
+    pub qv: [[f64; 2]; NMAX],
     pub inp: &'a Inputs,
     pub tau: f64,
 }
@@ -465,25 +469,26 @@ impl Mech {
         rec: &mut [ElementState; EMAX],
     ) {
         let e = &self.elems[idx];
-        let (mut du, mut vu, mut dl, mut vl) = (0.0, 0.0, 0.0, 0.0);
+        let (mut up, mut lo) = ([0.0; 2], [0.0; 2]);
         for i in 0..NMAX {
             if UP >> i & 1 == 1 {
-                du += e.upper.c[i] * k.q[i];
-                vu += e.upper.c[i] * k.v[i];
+                let c = e.upper.c[i];
+                up = [up[0] + c * k.qv[i][0], up[1] + c * k.qv[i][1]];
             }
         }
         for i in 0..NMAX {
             if LO >> i & 1 == 1 {
-                dl += e.lower.c[i] * k.q[i];
-                vl += e.lower.c[i] * k.v[i];
+                let c = e.lower.c[i];
+                lo = [lo[0] + c * k.qv[i][0], lo[1] + c * k.qv[i][1]];
             }
         }
-        let (mut d, mut v) = (du - dl, vu - vl);
+        let mut dv = [up[0] - lo[0], up[1] - lo[1]];
         let r = ROAD as usize & (RMAX - 1);
         if ROAD >= 0 {
-            d -= k.inp.z_road[r] + k.inp.dz_road[r] * k.tau;
-            v -= k.inp.dz_road[r];
+            let road = [k.inp.z_road[r] + k.inp.dz_road[r] * k.tau, k.inp.dz_road[r]];
+            dv = [dv[0] - road[0], dv[1] - road[1]];
         }
+        let [d, v] = dv;
         let u = (EXT >= 0).then(|| k.inp.u[EXT as usize & (UMAX - 1)]);
         let s = self.force_law(e, d, v, u, UNI);
         for i in 0..NMAX {
@@ -521,11 +526,15 @@ impl Mech {
         let mut k = Kin {
             q: [0.0; NMAX],
             v: [0.0; NMAX],
+            qv: [[0.0; 2]; NMAX],
             inp,
             tau,
         };
         k.q.copy_from_slice(&y[..NMAX]);
         k.v.copy_from_slice(&y[NMAX..2 * NMAX]);
+        for i in 0..NMAX {
+            k.qv[i] = [y[i], y[NMAX + i]];
+        }
         let mut gen = [0.0; NMAX];
         let mut pw = [0.0; 3];
         L::forces::<REC>(self, &k, &mut gen, &mut pw, rec);

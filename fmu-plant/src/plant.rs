@@ -300,9 +300,9 @@ impl Plant {
     /// The signals the metrics and the lift-off counter need, from the element states of
     /// the current sub-step (cheaper than [`Plant::update`]: no port outputs).
     fn sample(&mut self, elements: &[ElementState; EMAX]) {
-        for p in 0..self.np {
-            let pt = self.points[p];
-            self.acc[p] = self.mech.point_motion(&pt, &self.y, &self.qdd, &self.inp).1;
+        for p in 0..self.np.min(PMAX) {
+            // the acceleration part of `Mech::point_motion` (its velocity is not needed)
+            self.acc[p] = self.points[p].dot(&self.qdd);
         }
         for c in 0..self.nc {
             let map = self.corners[c];
