@@ -198,7 +198,11 @@ pub trait Layout {
     const SHAPES: &'static [Shape];
     /// The element loop: forces on the DOFs `gen`, powers `[road, external, dissipated]`
     /// and, with `REC`, the state of every element.
-    fn forces<const REC: bool>(
+    ///
+    /// Without `FRICTION` no element is evaluated with friction (the caller knows that
+    /// none has any): the loop then calls no `tanh` and keeps its values in registers
+    /// (every vector register is clobbered by a call).
+    fn forces<const REC: bool, const FRICTION: bool>(
         m: &Mech,
         k: &Kin,
         gen: &mut [f64; NMAX],
@@ -236,7 +240,7 @@ macro_rules! layout {
                 unilateral: $uni,
             }),*];
             #[inline(always)]
-            fn forces<const REC: bool>(
+            fn forces<const REC: bool, const FRICTION: bool>(
                 m: &$crate::mech::Mech,
                 k: &$crate::mech::Kin,
                 gen: &mut [f64; $crate::mech::NMAX],
@@ -245,7 +249,7 @@ macro_rules! layout {
             ) {
                 let mut idx = 0;
                 $(
-                    m.element_fixed::<REC, { $up }, { $lo }, { $road }, { $ext }, { $uni }>(idx, k, gen, pw, rec);
+                    m.element_fixed::<REC, FRICTION, { $up }, { $lo }, { $road }, { $ext }, { $uni }>(idx, k, gen, pw, rec);
                     idx += 1;
                 )*
                 let _ = idx;
@@ -262,7 +266,7 @@ impl Layout for Generic {
     const N: usize = NMAX;
     const SHAPES: &'static [Shape] = &[];
     #[inline(always)]
-    fn forces<const REC: bool>(
+    fn forces<const REC: bool, const FRICTION: bool>(
         m: &Mech,
         k: &Kin,
         gen: &mut [f64; NMAX],
@@ -279,7 +283,7 @@ impl Layout for Generic {
                 v -= k.inp.dz_road[r];
             }
             let u = e.ext.map(|j| k.inp.u[j as usize & (UMAX - 1)]);
-            let s = m.force_law(e, d, v, u, e.unilateral);
+            let s = m.force_law::<FRICTION>(e, d, v, u, e.unilateral);
             // Only the DOFs the element touches: elsewhere the dense loop added `f·0`,
             // which leaves the sum unchanged.
             let mut mask = (mu | ml) & ((1u8 << NMAX) - 1);
@@ -399,17 +403,24 @@ impl Mech {
         fits
     }
 
+    /// Whether any element has friction (else the force loops can leave it out).
+    pub fn has_friction(&self) -> bool {
+        self.elems[..self.ne.min(EMAX)]
+            .iter()
+            .any(|e| e.friction > 0.0)
+    }
+
     /// The force law of one element.
     #[inline]
     pub fn element_state(&self, idx: usize, d: f64, v: f64, inp: &Inputs) -> ElementState {
         let e = &self.elems[idx];
-        self.force_law(e, d, v, e.ext.map(|j| inp.u[j as usize]), e.unilateral)
+        self.force_law::<true>(e, d, v, e.ext.map(|j| inp.u[j as usize]), e.unilateral)
     }
 
     /// The force law of element `e` at extension `d` and rate `v`, with the external force
     /// `u` if it has one (`unilateral` is `e.unilateral`, a constant in a compiled layout).
     #[inline(always)]
-    fn force_law(
+    fn force_law<const FRICTION: bool>(
         &self,
         e: &Element,
         d: f64,
@@ -421,7 +432,7 @@ impl Mech {
         let f_spring = -e.k * d;
         let mut f = f_spring - c * v;
         let mut p_diss = c * v * v;
-        if e.friction > 0.0 {
+        if FRICTION && e.friction > 0.0 {
             let ff = e.friction * (v / self.v_eps).tanh();
             f -= ff;
             p_diss += ff * v;
@@ -455,6 +466,7 @@ impl Mech {
     #[inline(always)]
     pub fn element_fixed<
         const REC: bool,
+        const FRICTION: bool,
         const UP: u8,
         const LO: u8,
         const ROAD: i8,
@@ -490,7 +502,7 @@ impl Mech {
         }
         let [d, v] = dv;
         let u = (EXT >= 0).then(|| k.inp.u[EXT as usize & (UMAX - 1)]);
-        let s = self.force_law(e, d, v, u, UNI);
+        let s = self.force_law::<FRICTION>(e, d, v, u, UNI);
         for i in 0..NMAX {
             if (UP | LO) >> i & 1 == 1 {
                 gen[i] += s.f * self.lever[idx][i];
@@ -515,7 +527,7 @@ impl Mech {
     /// and outputs need the tyre forces at exactly this state, and recomputing them would
     /// cost a sixth of a sub-step).
     #[inline(always)]
-    pub fn derivative_with<L: Layout, const REC: bool>(
+    pub fn derivative_with<L: Layout, const REC: bool, const FRICTION: bool>(
         &self,
         y: &[f64; NY],
         inp: &Inputs,
@@ -537,7 +549,7 @@ impl Mech {
         }
         let mut gen = [0.0; NMAX];
         let mut pw = [0.0; 3];
-        L::forces::<REC>(self, &k, &mut gen, &mut pw, rec);
+        L::forces::<REC, FRICTION>(self, &k, &mut gen, &mut pw, rec);
         for i in 0..L::N.min(NMAX) {
             dy[i] = y[NMAX + i];
             dy[NMAX + i] = gen[i] * self.inv_mass[i];
@@ -559,7 +571,7 @@ impl Mech {
     #[inline]
     pub fn derivative(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
         let mut unused = [ElementState::default(); EMAX];
-        self.derivative_with::<Generic, false>(y, inp, tau, dy, &mut unused)
+        self.derivative_with::<Generic, false, true>(y, inp, tau, dy, &mut unused)
     }
 
     /// [`Mech::derivative`], keeping the state of every element at `y` in `elements`.
@@ -572,7 +584,7 @@ impl Mech {
         dy: &mut [f64; NY],
         elements: &mut [ElementState; EMAX],
     ) {
-        self.derivative_with::<Generic, true>(y, inp, tau, dy, elements)
+        self.derivative_with::<Generic, true, true>(y, inp, tau, dy, elements)
     }
 
     /// One classical RK4 step of length `hs` from `τ`, with `k1 = f(y, τ)` given (the
@@ -585,13 +597,13 @@ impl Mech {
     /// forces of its last evaluation (which the metrics reuse), and would tie the FMU
     /// state's byte image to its types.
     pub fn rk4_substep(&self, y: &mut [f64; NY], inp: &Inputs, tau: f64, hs: f64, k1: &[f64; NY]) {
-        self.rk4_substep_with::<Generic>(y, inp, tau, hs, k1)
+        self.rk4_substep_with::<Generic, true>(y, inp, tau, hs, k1)
     }
 
     /// [`Mech::rk4_substep`] with the force loop of layout `L`, over its DOFs only (the
     /// state entries of absent DOFs stay as they are).
     #[inline(always)]
-    pub fn rk4_substep_with<L: Layout>(
+    pub fn rk4_substep_with<L: Layout, const FRICTION: bool>(
         &self,
         y: &mut [f64; NY],
         inp: &Inputs,
@@ -603,11 +615,11 @@ impl Mech {
         let mut unused = [ElementState::default(); EMAX];
         let mut tmp = *y;
         for_active::<L>(|i| tmp[i] = y[i] + 0.5 * hs * k1[i]);
-        self.derivative_with::<L, false>(&tmp, inp, tau + 0.5 * hs, &mut k2, &mut unused);
+        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau + 0.5 * hs, &mut k2, &mut unused);
         for_active::<L>(|i| tmp[i] = y[i] + 0.5 * hs * k2[i]);
-        self.derivative_with::<L, false>(&tmp, inp, tau + 0.5 * hs, &mut k3, &mut unused);
+        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau + 0.5 * hs, &mut k3, &mut unused);
         for_active::<L>(|i| tmp[i] = y[i] + hs * k3[i]);
-        self.derivative_with::<L, false>(&tmp, inp, tau + hs, &mut k4, &mut unused);
+        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau + hs, &mut k4, &mut unused);
         for_active::<L>(|i| y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
 

@@ -257,35 +257,54 @@ impl Plant {
     /// Advance from `t` by `h` with the inputs held. No allocation. The metrics and the
     /// lift-off detection see every RK4 sub-step; the port outputs are those at `t + h`.
     pub fn step(&mut self, t: f64, h: f64) {
+        // Friction is a parameter: without it the force loop is compiled without tanh.
+        if self.mech.has_friction() {
+            self.step_layout::<true>(t, h)
+        } else {
+            self.step_layout::<false>(t, h)
+        }
+    }
+
+    fn step_layout<const FRICTION: bool>(&mut self, t: f64, h: f64) {
         match self.mech.layout {
-            LayoutId::Generic => self.step_with::<Generic>(t, h),
-            LayoutId::QuarterCar => self.step_with::<QuarterCarLayout>(t, h),
-            LayoutId::PitchPlane => self.step_with::<PitchPlaneLayout>(t, h),
-            LayoutId::FullCar => self.step_with::<FullCarLayout>(t, h),
-            LayoutId::HalfTruck => self.step_with::<HalfTruckLayout>(t, h),
-            LayoutId::Seat => self.step_with::<SeatLayout>(t, h),
+            LayoutId::Generic => self.step_with::<Generic, FRICTION>(t, h),
+            LayoutId::QuarterCar => self.step_with::<QuarterCarLayout, FRICTION>(t, h),
+            LayoutId::PitchPlane => self.step_with::<PitchPlaneLayout, FRICTION>(t, h),
+            LayoutId::FullCar => self.step_with::<FullCarLayout, FRICTION>(t, h),
+            LayoutId::HalfTruck => self.step_with::<HalfTruckLayout, FRICTION>(t, h),
+            LayoutId::Seat => self.step_with::<SeatLayout, FRICTION>(t, h),
         }
     }
 
     /// [`Plant::step`] with the force loop of layout `L`.
-    fn step_with<L: Layout>(&mut self, t: f64, h: f64) {
+    fn step_with<L: Layout, const FRICTION: bool>(&mut self, t: f64, h: f64) {
         self.t = t;
         let n = self.substeps(h);
         let hs = h / n as f64;
         let mut k = [0.0; NY];
         let mut elements = [ElementState::default(); EMAX];
-        self.mech
-            .derivative_with::<L, false>(&self.y, &self.inp, 0.0, &mut k, &mut elements);
+        self.mech.derivative_with::<L, false, FRICTION>(
+            &self.y,
+            &self.inp,
+            0.0,
+            &mut k,
+            &mut elements,
+        );
         for s in 0..n {
             let tau0 = s as f64 * hs;
             self.mech
-                .rk4_substep_with::<L>(&mut self.y, &self.inp, tau0, hs, &k);
+                .rk4_substep_with::<L, FRICTION>(&mut self.y, &self.inp, tau0, hs, &k);
             let tau = (s + 1) as f64 * hs;
             // derivative at the new state: its accelerations for the outputs and metrics,
             // the element forces for the metrics and outputs, and the first RK4 stage of
             // the next sub-step
-            self.mech
-                .derivative_with::<L, true>(&self.y, &self.inp, tau, &mut k, &mut elements);
+            self.mech.derivative_with::<L, true, FRICTION>(
+                &self.y,
+                &self.inp,
+                tau,
+                &mut k,
+                &mut elements,
+            );
             self.qdd.copy_from_slice(&k[NMAX..2 * NMAX]);
             if s + 1 == n {
                 self.fill_from(&elements);
