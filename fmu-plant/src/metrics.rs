@@ -271,6 +271,22 @@ fn wk_modes() -> ([C64; 4], [C64; 4]) {
     (poles, res)
 }
 
+/// One complex number per Wk mode, real and imaginary parts in separate arrays, so that
+/// the four modes advance in two-lane vector operations (each lane the scalar IEEE
+/// operation of the complex arithmetic: the same numbers).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Modes {
+    re: [f64; 4],
+    im: [f64; 4],
+}
+
+impl Modes {
+    fn set(&mut self, i: usize, z: C64) {
+        self.re[i] = z.re;
+        self.im[i] = z.im;
+    }
+}
+
 /// Discrete-time ISO 2631-1 Wk filter for an arbitrary (also varying) sample interval.
 ///
 /// Modal realisation of the analogue filter, advanced exactly for a piecewise-linear input
@@ -283,13 +299,13 @@ pub struct WkFilter {
     /// Interval the cached coefficients belong to (0 = none yet).
     dt_cached: f64,
     /// e^{p dt}
-    e: [C64; 4],
+    e: Modes,
     /// weight of the previous input sample: r·dt·(φ1 − φ2)
-    g0: [C64; 4],
+    g0: Modes,
     /// weight of the new input sample: r·dt·φ2
-    g1: [C64; 4],
+    g1: Modes,
     /// modal states
-    x: [C64; 4],
+    x: Modes,
     u_prev: f64,
     y: f64,
 }
@@ -308,10 +324,10 @@ impl WkFilter {
             poles,
             residues,
             dt_cached: 0.0,
-            e: [C64::ZERO; 4],
-            g0: [C64::ZERO; 4],
-            g1: [C64::ZERO; 4],
-            x: [C64::ZERO; 4],
+            e: Modes::default(),
+            g0: Modes::default(),
+            g1: Modes::default(),
+            x: Modes::default(),
             u_prev: 0.0,
             y: 0.0,
         }
@@ -321,14 +337,15 @@ impl WkFilter {
     /// the output is Wk(0)·u0 = 0). Keeps the cached coefficients.
     pub fn reset(&mut self, u0: f64) {
         for i in 0..4 {
-            self.x[i] = self.residues[i].scale(-u0).div(self.poles[i]);
+            self.x
+                .set(i, self.residues[i].scale(-u0).div(self.poles[i]));
         }
         self.u_prev = u0;
         self.y = self.output();
     }
 
     fn output(&self) -> f64 {
-        2.0 * self.x.iter().map(|x| x.re).sum::<f64>()
+        2.0 * self.x.re.iter().sum::<f64>()
     }
 
     fn discretise(&mut self, dt: f64) {
@@ -336,9 +353,9 @@ impl WkFilter {
             let z = self.poles[i].scale(dt);
             let (phi1, phi2) = phi12(z);
             let r = self.residues[i].scale(dt);
-            self.e[i] = z.exp();
-            self.g0[i] = r * (phi1 - phi2);
-            self.g1[i] = r * phi2;
+            self.e.set(i, z.exp());
+            self.g0.set(i, r * (phi1 - phi2));
+            self.g1.set(i, r * phi2);
         }
         self.dt_cached = dt;
     }
@@ -356,7 +373,11 @@ impl WkFilter {
         }
         let (u0, u1) = (self.u_prev, u);
         for i in 0..4 {
-            self.x[i] = self.e[i] * self.x[i] + self.g0[i].scale(u0) + self.g1[i].scale(u1);
+            // x⁺ = e·x + g0·u0 + g1·u1, the complex product written out
+            let (xr, xi) = (self.x.re[i], self.x.im[i]);
+            let (er, ei) = (self.e.re[i], self.e.im[i]);
+            self.x.re[i] = (er * xr - ei * xi) + self.g0.re[i] * u0 + self.g1.re[i] * u1;
+            self.x.im[i] = (er * xi + ei * xr) + self.g0.im[i] * u0 + self.g1.im[i] * u1;
         }
         self.u_prev = u;
         self.y = self.output();
