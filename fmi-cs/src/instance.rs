@@ -195,6 +195,9 @@ pub struct VariableInfo {
     pub depends_on: Vec<fmi2ValueReference>,
 }
 
+/// How a Real variable is read from the model.
+type RealGetter<M> = fn(&M) -> f64;
+
 pub struct Instance<M: Model> {
     pub(crate) logger: Logger,
     pub(crate) guid: String,
@@ -203,10 +206,10 @@ pub struct Instance<M: Model> {
     strings: Vec<CString>,
     /// The getter of every Real output, gathered once: the guard after each step reads
     /// them without walking the whole variable table.
-    real_outputs: Vec<fn(&M) -> f64>,
+    real_outputs: Vec<RealGetter<M>>,
     /// The getter of each value reference that is a Real variable (`fmi2GetReal` checks
     /// a reference and finds its getter with one lookup).
-    real_getters: Vec<Option<fn(&M) -> f64>>,
+    real_getters: Vec<Option<RealGetter<M>>>,
 }
 
 /// Everything that an FMU state snapshot captures.

@@ -874,22 +874,23 @@ fn overflowing_parameters_are_refused_not_panicking() {
 }
 
 /// Cost of the layer's per-step finiteness guard for the largest table (FullCar): the same
-/// scan `fmi-cs` runs after each step (every Real output through its getter, then the
-/// integrator state). Printed for the report; bounded loosely so that the test can fail.
+/// scan `fmi-cs` runs after each step (every Real output through its getter, gathered once
+/// at instantiation, folded without a branch per value; then the integrator state).
+/// Printed for the report; bounded loosely so that the test can fail.
 #[test]
 fn finiteness_guard_cost_per_step() {
     use fmi_cs::model_description::{Access, Causality};
     let m = FullCar::default();
+    let getters: Vec<fn(&FullCar) -> f64> = FullCar::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .filter_map(|v| match v.access {
+            Access::Real(get, _) => Some(get),
+            _ => None,
+        })
+        .collect();
     let scan = |m: &FullCar| {
-        let mut ok = true;
-        for v in FullCar::VARIABLES {
-            if v.causality != Causality::Output {
-                continue;
-            }
-            if let Access::Real(get, _) = v.access {
-                ok &= get(std::hint::black_box(m)).is_finite();
-            }
-        }
+        let ok = getters.iter().fold(true, |ok, get| ok & get(m).is_finite());
         ok && m.check_finite().is_ok()
     };
     let n = 200_000;
@@ -898,8 +899,10 @@ fn finiteness_guard_cost_per_step() {
         assert!(scan(std::hint::black_box(&m)));
     }
     let ns = t0.elapsed().as_nanos() as f64 / n as f64;
-    let rows = FullCar::VARIABLES.len();
-    println!("finiteness guard, FullCar ({rows} rows): {ns:.0} ns per step (bound 1000 ns; a FullCar step is ~4900 ns)");
+    let outputs = getters.len();
+    println!(
+        "finiteness guard, FullCar ({outputs} Real outputs): {ns:.0} ns per step (bound 1000 ns)"
+    );
     assert!(ns < 1000.0);
 }
 
