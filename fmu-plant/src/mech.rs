@@ -213,8 +213,6 @@ pub trait Layout {
 
 /// Positions, velocities and inputs at one RK4 stage.
 pub struct Kin<'a> {
-    pub q: [f64; NMAX],
-    pub v: [f64; NMAX],
     /// `(q_i, v_i)` side by side: the compiled loops compute an element's extension and
     /// its rate with the same coefficients in one two-lane operation (each lane is the
     /// scalar IEEE operation, so the numbers are those of the scalar loop).
@@ -273,10 +271,11 @@ impl Layout for Generic {
         pw: &mut [f64; 3],
         rec: &mut [ElementState; EMAX],
     ) {
+        let (q, vel) = (k.qv.map(|x| x[0]), k.qv.map(|x| x[1]));
         for (idx, e) in m.elems[..m.ne.min(EMAX)].iter().enumerate() {
             let (mu, ml) = (m.upper_dofs[idx], m.lower_dofs[idx]);
-            let mut d = sparse_dot(&e.upper.c, mu, &k.q) - sparse_dot(&e.lower.c, ml, &k.q);
-            let mut v = sparse_dot(&e.upper.c, mu, &k.v) - sparse_dot(&e.lower.c, ml, &k.v);
+            let mut d = sparse_dot(&e.upper.c, mu, &q) - sparse_dot(&e.lower.c, ml, &q);
+            let mut v = sparse_dot(&e.upper.c, mu, &vel) - sparse_dot(&e.lower.c, ml, &vel);
             if let Some(r) = e.lower.road {
                 let r = r as usize & (RMAX - 1);
                 d -= k.inp.z_road[r] + k.inp.dz_road[r] * k.tau;
@@ -536,14 +535,10 @@ impl Mech {
         rec: &mut [ElementState; EMAX],
     ) {
         let mut k = Kin {
-            q: [0.0; NMAX],
-            v: [0.0; NMAX],
             qv: [[0.0; 2]; NMAX],
             inp,
             tau,
         };
-        k.q.copy_from_slice(&y[..NMAX]);
-        k.v.copy_from_slice(&y[NMAX..2 * NMAX]);
         for i in 0..NMAX {
             k.qv[i] = [y[i], y[NMAX + i]];
         }

@@ -612,8 +612,12 @@ impl FourthPowerDamage {
     /// Mean normalised fourth-power force since the start time (1 = static load only;
     /// 0 before any time has accumulated).
     pub fn damage(&self) -> f64 {
-        if self.win.elapsed > 0.0 {
-            self.integral / self.win.elapsed
+        self.mean_over(self.win.elapsed)
+    }
+
+    fn mean_over(&self, elapsed: f64) -> f64 {
+        if elapsed > 0.0 {
+            self.integral / elapsed
         } else {
             0.0
         }
@@ -694,7 +698,6 @@ impl TyreForceMetrics {
         // Both accumulators see the same samples from the same start time: their windows
         // advance identically, so one advance serves both.
         let a = self.stats.update_active(t, f_dyn);
-        self.damage.win = self.stats.win;
         self.damage.accumulate(a, f_dyn);
     }
 
@@ -710,7 +713,9 @@ impl TyreForceMetrics {
 
     /// Mean normalised fourth-power tyre force, [Guglielmino 2008] eq. (7.10) per axle (1 = static).
     pub fn damage(&self) -> f64 {
-        self.damage.damage()
+        // (the damage accumulator's own window is not advanced here: the RMS window is
+        // the same one)
+        self.damage.mean_over(self.stats.win.elapsed)
     }
 }
 
