@@ -195,12 +195,21 @@ pub struct VariableInfo {
     pub depends_on: Vec<fmi2ValueReference>,
 }
 
+/// How a Real variable is read from the model.
+type RealGetter<M> = fn(&M) -> f64;
+
 pub struct Instance<M: Model> {
     pub(crate) logger: Logger,
     pub(crate) guid: String,
     pub(crate) core: Core<M>,
     /// Backing store of the last `fmi2GetString` answer.
     strings: Vec<CString>,
+    /// The getter of every Real output, gathered once: the guard after each step reads
+    /// them without walking the whole variable table.
+    real_outputs: Vec<RealGetter<M>>,
+    /// The getter of each value reference that is a Real variable (`fmi2GetReal` checks
+    /// a reference and finds its getter with one lookup).
+    real_getters: Vec<Option<RealGetter<M>>>,
 }
 
 /// Everything that an FMU state snapshot captures.
@@ -266,6 +275,21 @@ impl<M: Model> Instance<M> {
             guid,
             core: Core::new(),
             strings: Vec::new(),
+            real_outputs: M::VARIABLES
+                .iter()
+                .filter(|v| v.causality == Causality::Output)
+                .filter_map(|v| match v.access {
+                    Access::Real(get, _) => Some(get),
+                    _ => None,
+                })
+                .collect(),
+            real_getters: M::VARIABLES
+                .iter()
+                .map(|v| match v.access {
+                    Access::Real(get, _) => Some(get),
+                    _ => None,
+                })
+                .collect(),
         }
     }
 
@@ -625,7 +649,18 @@ impl<M: Model> Slave for Instance<M> {
             .map_err(|e| model_failed(format!("fmi2DoStep at t = {t}: {e}")))?;
         self.core.time = t + h;
         self.core.outputs_stale = false;
-        check_finite(&self.core.model, false)
+        // The guard of every step: all Real outputs and the hidden state finite. The
+        // common case is one pass without a branch per value; only a failure walks the
+        // table to name the first offender.
+        let model = &self.core.model;
+        let outputs_finite = self
+            .real_outputs
+            .iter()
+            .fold(true, |ok, get| ok & get(model).is_finite());
+        if outputs_finite && model.check_finite().is_ok() {
+            return Ok(());
+        }
+        check_finite(model, false)
             .map_err(|e| model_failed(format!("fmi2DoStep from t = {t} by h = {h}: {e}")))
     }
 
@@ -634,6 +669,20 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn get_real(&mut self, vr: &[fmi2ValueReference], out: &mut [f64]) -> Outcome {
+        let real =
+            |r: &fmi2ValueReference| matches!(self.real_getters.get(*r as usize), Some(Some(_)));
+        if vr.iter().all(real) {
+            // The common call: every reference a Real. Same order as `get_values` (all
+            // checked, then brought up to date, then read), one table lookup per value.
+            self.refresh()?;
+            for (&r, slot) in vr.iter().zip(out.iter_mut()) {
+                if let Some(Some(get)) = self.real_getters.get(r as usize) {
+                    *slot = get(&self.core.model);
+                }
+            }
+            return Ok(());
+        }
+        // some reference is not a Real variable: the general path names it
         self.get_values(
             "fmi2GetReal",
             model_description::VarType::Real,

@@ -271,6 +271,22 @@ fn wk_modes() -> ([C64; 4], [C64; 4]) {
     (poles, res)
 }
 
+/// One complex number per Wk mode, real and imaginary parts in separate arrays, so that
+/// the four modes advance in two-lane vector operations (each lane the scalar IEEE
+/// operation of the complex arithmetic: the same numbers).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+struct Modes {
+    re: [f64; 4],
+    im: [f64; 4],
+}
+
+impl Modes {
+    fn set(&mut self, i: usize, z: C64) {
+        self.re[i] = z.re;
+        self.im[i] = z.im;
+    }
+}
+
 /// Discrete-time ISO 2631-1 Wk filter for an arbitrary (also varying) sample interval.
 ///
 /// Modal realisation of the analogue filter, advanced exactly for a piecewise-linear input
@@ -283,13 +299,13 @@ pub struct WkFilter {
     /// Interval the cached coefficients belong to (0 = none yet).
     dt_cached: f64,
     /// e^{p dt}
-    e: [C64; 4],
+    e: Modes,
     /// weight of the previous input sample: r·dt·(φ1 − φ2)
-    g0: [C64; 4],
+    g0: Modes,
     /// weight of the new input sample: r·dt·φ2
-    g1: [C64; 4],
+    g1: Modes,
     /// modal states
-    x: [C64; 4],
+    x: Modes,
     u_prev: f64,
     y: f64,
 }
@@ -308,10 +324,10 @@ impl WkFilter {
             poles,
             residues,
             dt_cached: 0.0,
-            e: [C64::ZERO; 4],
-            g0: [C64::ZERO; 4],
-            g1: [C64::ZERO; 4],
-            x: [C64::ZERO; 4],
+            e: Modes::default(),
+            g0: Modes::default(),
+            g1: Modes::default(),
+            x: Modes::default(),
             u_prev: 0.0,
             y: 0.0,
         }
@@ -321,14 +337,15 @@ impl WkFilter {
     /// the output is Wk(0)·u0 = 0). Keeps the cached coefficients.
     pub fn reset(&mut self, u0: f64) {
         for i in 0..4 {
-            self.x[i] = self.residues[i].scale(-u0).div(self.poles[i]);
+            self.x
+                .set(i, self.residues[i].scale(-u0).div(self.poles[i]));
         }
         self.u_prev = u0;
         self.y = self.output();
     }
 
     fn output(&self) -> f64 {
-        2.0 * self.x.iter().map(|x| x.re).sum::<f64>()
+        2.0 * self.x.re.iter().sum::<f64>()
     }
 
     fn discretise(&mut self, dt: f64) {
@@ -336,9 +353,9 @@ impl WkFilter {
             let z = self.poles[i].scale(dt);
             let (phi1, phi2) = phi12(z);
             let r = self.residues[i].scale(dt);
-            self.e[i] = z.exp();
-            self.g0[i] = r * (phi1 - phi2);
-            self.g1[i] = r * phi2;
+            self.e.set(i, z.exp());
+            self.g0.set(i, r * (phi1 - phi2));
+            self.g1.set(i, r * phi2);
         }
         self.dt_cached = dt;
     }
@@ -356,7 +373,11 @@ impl WkFilter {
         }
         let (u0, u1) = (self.u_prev, u);
         for i in 0..4 {
-            self.x[i] = self.e[i] * self.x[i] + self.g0[i].scale(u0) + self.g1[i].scale(u1);
+            // x⁺ = e·x + g0·u0 + g1·u1, the complex product written out
+            let (xr, xi) = (self.x.re[i], self.x.im[i]);
+            let (er, ei) = (self.e.re[i], self.e.im[i]);
+            self.x.re[i] = (er * xr - ei * xi) + self.g0.re[i] * u0 + self.g1.re[i] * u1;
+            self.x.im[i] = (er * xi + ei * xr) + self.g0.im[i] * u0 + self.g1.im[i] * u1;
         }
         self.u_prev = u;
         self.y = self.output();
@@ -375,7 +396,7 @@ impl WkFilter {
 
 /// The sample history an accumulator needs: last sample, and the part of the interval to the
 /// new sample that lies after the start time.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 struct Window {
     t_start: f64,
     has_prev: bool,
@@ -389,6 +410,8 @@ struct Active {
     dt: f64,
     xa: f64,
     xb: f64,
+    /// `xa` is the previous sample itself (not interpolated at the start time).
+    xa_is_prev: bool,
 }
 
 impl Window {
@@ -417,7 +440,8 @@ impl Window {
         if !has_prev || t <= self.t_start {
             return None;
         }
-        let (ta, xa) = if t0 >= self.t_start {
+        let xa_is_prev = t0 >= self.t_start;
+        let (ta, xa) = if xa_is_prev {
             (t0, x0)
         } else {
             let s = (self.t_start - t0) / (t - t0);
@@ -425,7 +449,12 @@ impl Window {
         };
         let dt = t - ta;
         self.elapsed += dt;
-        Some(Active { dt, xa, xb: x })
+        Some(Active {
+            dt,
+            xa,
+            xb: x,
+            xa_is_prev,
+        })
     }
 
     /// Whether the last recorded sample is at or after the start time.
@@ -465,12 +494,20 @@ impl RunningStats {
 
     /// New sample `x` at time `t`.
     pub fn update(&mut self, t: f64, x: f64) {
-        if let Some(a) = self.win.advance(t, x) {
+        self.update_active(t, x);
+    }
+
+    /// [`RunningStats::update`], handing back the active part of the interval (for a
+    /// companion accumulator over the same samples).
+    fn update_active(&mut self, t: f64, x: f64) -> Option<Active> {
+        let a = self.win.advance(t, x);
+        if let Some(a) = &a {
             self.integral_sq += 0.5 * a.dt * (a.xa * a.xa + a.xb * a.xb);
         }
         if self.win.sample_counts() {
             self.max_abs = self.max_abs.max(x.abs());
         }
+        a
     }
 
     /// RMS since the start time (0 before any time has accumulated).
@@ -508,6 +545,8 @@ pub struct FourthPowerDamage {
     f_static: f64,
     win: Window,
     integral: f64,
+    /// `instantaneous(x_prev)`: the next interval starts with it (one division saved).
+    prev_fourth: f64,
 }
 
 impl Default for FourthPowerDamage {
@@ -517,6 +556,7 @@ impl Default for FourthPowerDamage {
             f_static: 1.0,
             win: Window::new(0.0),
             integral: 0.0,
+            prev_fourth: 0.0,
         }
     }
 }
@@ -537,6 +577,7 @@ impl FourthPowerDamage {
             f_static,
             win: Window::new(t_start),
             integral: 0.0,
+            prev_fourth: 0.0,
         })
     }
 
@@ -549,16 +590,34 @@ impl FourthPowerDamage {
 
     /// New dynamic tyre force sample `f_dyn` (N, positive = more load) at time `t`.
     pub fn update(&mut self, t: f64, f_dyn: f64) {
-        if let Some(a) = self.win.advance(t, f_dyn) {
-            self.integral += 0.5 * a.dt * (self.instantaneous(a.xa) + self.instantaneous(a.xb));
+        let a = self.win.advance(t, f_dyn);
+        self.accumulate(a, f_dyn);
+    }
+
+    /// Integrate the active part `a` of the interval to the new sample `f_dyn` (the
+    /// window has already advanced to it).
+    fn accumulate(&mut self, a: Option<Active>, f_dyn: f64) {
+        let fourth = self.instantaneous(f_dyn);
+        if let Some(a) = a {
+            let start = if a.xa_is_prev {
+                self.prev_fourth
+            } else {
+                self.instantaneous(a.xa)
+            };
+            self.integral += 0.5 * a.dt * (start + fourth);
         }
+        self.prev_fourth = fourth;
     }
 
     /// Mean normalised fourth-power force since the start time (1 = static load only;
     /// 0 before any time has accumulated).
     pub fn damage(&self) -> f64 {
-        if self.win.elapsed > 0.0 {
-            self.integral / self.win.elapsed
+        self.mean_over(self.win.elapsed)
+    }
+
+    fn mean_over(&self, elapsed: f64) -> f64 {
+        if elapsed > 0.0 {
+            self.integral / elapsed
         } else {
             0.0
         }
@@ -636,8 +695,10 @@ impl TyreForceMetrics {
 
     /// New dynamic tyre force sample (N) at time `t`.
     pub fn update(&mut self, t: f64, f_dyn: f64) {
-        self.stats.update(t, f_dyn);
-        self.damage.update(t, f_dyn);
+        // Both accumulators see the same samples from the same start time: their windows
+        // advance identically, so one advance serves both.
+        let a = self.stats.update_active(t, f_dyn);
+        self.damage.accumulate(a, f_dyn);
     }
 
     /// RMS dynamic tyre force since the start time (N).
@@ -652,7 +713,9 @@ impl TyreForceMetrics {
 
     /// Mean normalised fourth-power tyre force, [Guglielmino 2008] eq. (7.10) per axle (1 = static).
     pub fn damage(&self) -> f64 {
-        self.damage.damage()
+        // (the damage accumulator's own window is not advanced here: the RMS window is
+        // the same one)
+        self.damage.mean_over(self.stats.win.elapsed)
     }
 }
 

@@ -1,8 +1,11 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
-use crate::mech::{ElementState, Inputs, Mech, Point, EMAX, NMAX, NY};
+use crate::mech::{ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX, NMAX, NY};
 use crate::metrics::{TyreForceMetrics, WkRms};
+use crate::vehicles::{
+    FullCarLayout, HalfTruckLayout, PitchPlaneLayout, QuarterCarLayout, SeatLayout,
+};
 use serde::{Deserialize, Serialize};
 
 /// Maximum number of corners (full car: 4).
@@ -97,6 +100,18 @@ pub struct Plant {
     // ---- online metrics (updated after every RK4 sub-step) ----
     pub wk: [WkRms; PMAX],
     pub tyre_metrics: [TyreForceMetrics; CMAX],
+    /// The metrics' output values, computed once per step (a master reads them, and the
+    /// guard checks them, at least once per step; each is a division or a square root).
+    pub metric_out: MetricOutputs,
+}
+
+/// [`WkRms::rms`], [`TyreForceMetrics::rms`] and [`TyreForceMetrics::damage`] at the end
+/// of the last step (or at initialization).
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize)]
+pub struct MetricOutputs {
+    pub aw: [f64; PMAX],
+    pub tyre_rms: [f64; CMAX],
+    pub damage: [f64; CMAX],
 }
 
 impl Default for Plant {
@@ -123,6 +138,7 @@ impl Default for Plant {
             t: 0.0,
             wk: Default::default(),
             tyre_metrics: Default::default(),
+            metric_out: MetricOutputs::default(),
         }
     }
 }
@@ -190,7 +206,18 @@ impl Plant {
                 .map_err(|e| format!("static load of corner {c}: {e}"))?;
             self.tyre_metrics[c].update(start_time, self.out[c].f_tyre_dyn);
         }
+        self.refresh_metric_outputs();
         Ok(())
+    }
+
+    fn refresh_metric_outputs(&mut self) {
+        for p in 0..self.np {
+            self.metric_out.aw[p] = self.wk[p].rms();
+        }
+        for c in 0..self.nc {
+            self.metric_out.tyre_rms[c] = self.tyre_metrics[c].rms();
+            self.metric_out.damage[c] = self.tyre_metrics[c].damage();
+        }
     }
 
     /// Sub-steps for a communication step `h`: as many as `dt_max` asks for, or as the
@@ -230,37 +257,71 @@ impl Plant {
     /// Advance from `t` by `h` with the inputs held. No allocation. The metrics and the
     /// lift-off detection see every RK4 sub-step; the port outputs are those at `t + h`.
     pub fn step(&mut self, t: f64, h: f64) {
+        // Friction is a parameter: without it the force loop is compiled without tanh.
+        if self.mech.has_friction() {
+            self.step_layout::<true>(t, h)
+        } else {
+            self.step_layout::<false>(t, h)
+        }
+    }
+
+    fn step_layout<const FRICTION: bool>(&mut self, t: f64, h: f64) {
+        match self.mech.layout {
+            LayoutId::Generic => self.step_with::<Generic, FRICTION>(t, h),
+            LayoutId::QuarterCar => self.step_with::<QuarterCarLayout, FRICTION>(t, h),
+            LayoutId::PitchPlane => self.step_with::<PitchPlaneLayout, FRICTION>(t, h),
+            LayoutId::FullCar => self.step_with::<FullCarLayout, FRICTION>(t, h),
+            LayoutId::HalfTruck => self.step_with::<HalfTruckLayout, FRICTION>(t, h),
+            LayoutId::Seat => self.step_with::<SeatLayout, FRICTION>(t, h),
+        }
+    }
+
+    /// [`Plant::step`] with the force loop of layout `L`.
+    fn step_with<L: Layout, const FRICTION: bool>(&mut self, t: f64, h: f64) {
         self.t = t;
         let n = self.substeps(h);
         let hs = h / n as f64;
         let mut k = [0.0; NY];
         let mut elements = [ElementState::default(); EMAX];
-        self.mech.derivative(&self.y, &self.inp, 0.0, &mut k);
+        self.mech.derivative_with::<L, false, FRICTION>(
+            &self.y,
+            &self.inp,
+            0.0,
+            &mut k,
+            &mut elements,
+        );
         for s in 0..n {
             let tau0 = s as f64 * hs;
-            self.mech.rk4_substep(&mut self.y, &self.inp, tau0, hs, &k);
+            self.mech
+                .rk4_substep_with::<L, FRICTION>(&mut self.y, &self.inp, tau0, hs, &k);
             let tau = (s + 1) as f64 * hs;
             // derivative at the new state: its accelerations for the outputs and metrics,
-            // the element forces for the metrics, and the first RK4 stage of the next
-            // sub-step
-            self.mech
-                .derivative_recording(&self.y, &self.inp, tau, &mut k, &mut elements);
+            // the element forces for the metrics and outputs, and the first RK4 stage of
+            // the next sub-step
+            self.mech.derivative_with::<L, true, FRICTION>(
+                &self.y,
+                &self.inp,
+                tau,
+                &mut k,
+                &mut elements,
+            );
             self.qdd.copy_from_slice(&k[NMAX..2 * NMAX]);
             if s + 1 == n {
-                self.fill(tau);
+                self.fill_from(&elements);
             } else {
                 self.sample(&elements);
             }
             self.update_metrics(t + tau);
         }
+        self.refresh_metric_outputs();
     }
 
     /// The signals the metrics and the lift-off counter need, from the element states of
     /// the current sub-step (cheaper than [`Plant::update`]: no port outputs).
     fn sample(&mut self, elements: &[ElementState; EMAX]) {
-        for p in 0..self.np {
-            let pt = self.points[p];
-            self.acc[p] = self.mech.point_motion(&pt, &self.y, &self.qdd, &self.inp).1;
+        for p in 0..self.np.min(PMAX) {
+            // the acceleration part of `Mech::point_motion` (its velocity is not needed)
+            self.acc[p] = self.points[p].dot(&self.qdd);
         }
         for c in 0..self.nc {
             let map = self.corners[c];
@@ -294,12 +355,21 @@ impl Plant {
 
     /// Port outputs from the state and `self.qdd`, `τ` into the held step.
     fn fill(&mut self, tau: f64) {
+        let mut elements = [ElementState::default(); EMAX];
+        for idx in 0..self.mech.ne.min(EMAX) {
+            elements[idx] = self.mech.element_at(idx, &self.y, &self.inp, tau);
+        }
+        self.fill_from(&elements);
+    }
+
+    /// Port outputs from the state, `self.qdd` and the state of every element there (the
+    /// last derivative evaluation of a step recorded them: the same numbers
+    /// [`Mech::element_at`] gives).
+    fn fill_from(&mut self, elements: &[ElementState; EMAX]) {
         for c in 0..self.nc {
             let map = self.corners[c];
             let e = &self.mech.elems[map.susp as usize];
-            let s = self
-                .mech
-                .element_at(map.susp as usize, &self.y, &self.inp, tau);
+            let s = elements[map.susp as usize];
             let (v_body, a_body) = self
                 .mech
                 .point_motion(&e.upper, &self.y, &self.qdd, &self.inp);
@@ -318,7 +388,7 @@ impl Plant {
             o.f_spring_static = e.preload;
             match map.tyre {
                 Some(t) => {
-                    let ts = self.mech.element_at(t as usize, &self.y, &self.inp, tau);
+                    let ts = elements[t as usize];
                     o.f_tyre_dyn = ts.f;
                     o.static_load = self.mech.elems[t as usize].preload;
                     if ts.lifted && !o.lifted {
@@ -338,11 +408,15 @@ impl Plant {
             let pt = self.points[p];
             self.acc[p] = self.mech.point_motion(&pt, &self.y, &self.qdd, &self.inp).1;
         }
-        self.energy_stored = self.mech.stored_energy(&self.y, &self.inp, tau);
+        self.energy_stored = self.mech.stored_energy_of(&self.y, elements);
     }
 
     /// The integrated state must stay finite (the layer checks the outputs).
     pub fn check_finite(&self) -> Result<(), String> {
+        // one pass without a branch per value (this runs after every step)
+        if self.y.iter().fold(true, |ok, x| ok & x.is_finite()) {
+            return Ok(());
+        }
         match self.y.iter().position(|x| !x.is_finite()) {
             None => Ok(()),
             Some(i) => Err(format!(
