@@ -93,8 +93,8 @@ pub fn free<M: Model>(target: *mut fmi2FMUstate) -> Outcome {
 
 const MAGIC: &[u8; 8] = b"SASFMUS1";
 /// Bump when the layout of `Core` or of any model changes incompatibly.
-// 2: the plants keep their element states, split Wk filter modes and shared tyre windows,
-// and the MR dampers their hysteresis branch (issue 14).
+// 2: the plants' snapshots gained the element states of the last derivative, split Wk
+// filter modes and shared tyre-metric windows (issue 14).
 const FORMAT_VERSION: u32 = 2;
 const DIGEST_LEN: usize = 16;
 
