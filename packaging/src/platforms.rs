@@ -370,7 +370,12 @@ pub fn cross_cargo(
         .env_remove("RUSTUP_TOOLCHAIN")
         // build-std is an unstable cargo feature; the Debian compiler is a stable build.
         .env("RUSTC_BOOTSTRAP", "1")
-        .arg("-Zbuild-std=std,panic_unwind");
+        // `test` too, for the shipped build as well: a `cargo test` with build-std makes every
+        // unit depend on the `test` crate, so with a different crate set here the test builds
+        // of the foreign binaries (scripts/test-foreign.sh) would recompile all four FMU
+        // libraries. It is passed as an unused, non-prelude crate: nothing of it is linked
+        // into a library (packaging's export and import checks would see it).
+        .arg("-Zbuild-std=std,panic_unwind,test");
     }
     let home = std::env::var("CARGO_HOME")
         .map(PathBuf::from)
