@@ -6,6 +6,7 @@
 // FMU states are opaque tokens the FMU hands out; passing them back is the point.
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
+pub mod allocations;
 pub mod fmi3;
 
 use fmi_cs::types::*;

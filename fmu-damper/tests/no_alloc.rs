@@ -2,44 +2,13 @@
 //! the actuator's history is sized for (a delay's history is reserved in `initialize`).
 //! A counting global allocator, in its own test binary with a single test.
 
+use fmi_cs_testing::allocations::{self as counter, count_this_thread, CountingAllocator};
 use fmu_damper::{
     FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, Model, ViscousDamper,
 };
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// Only the test's own thread counts (the harness's main thread allocates now and then); a
-// `const` thread-local `Cell<bool>` needs neither allocation nor a destructor.
-thread_local! {
-    static MEASURING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count_if_measuring() {
-    if MEASURING.with(|m| m.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count_if_measuring();
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        count_if_measuring();
-        System.realloc(ptr, layout, size)
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 trait Ports: Model {
     fn set(&mut self, v: f64, x: f64, f: f64);
@@ -70,7 +39,7 @@ ports!(
 /// Allocations of 3000 steps of a stroke with a changing demand and varying steps.
 fn allocations<M: Ports>(name: &str, mut m: M) {
     m.initialize(0.0).unwrap();
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counter::allocations();
     let (mut t, mut acc) = (0.0, 0.0);
     let w = std::f64::consts::TAU * 1.3;
     for k in 0..3000 {
@@ -86,13 +55,13 @@ fn allocations<M: Ports>(name: &str, mut m: M) {
         t += h;
     }
     assert!(acc.is_finite());
-    let n = ALLOCATIONS.load(Ordering::SeqCst) - before;
+    let n = counter::allocations() - before;
     assert_eq!(n, 0, "{name}: stepping allocated {n} times");
 }
 
 #[test]
 fn stepping_does_not_allocate() {
-    MEASURING.with(|m| m.set(true));
+    count_this_thread();
     let mut spencer_delayed = MRDamperSpencer::default();
     spencer_delayed.delay = 0.02;
     let mut mr_delayed = MRDamper::default();
@@ -108,9 +77,9 @@ fn stepping_does_not_allocate() {
     allocations("MRDamperSpencer", MRDamperSpencer::default());
     allocations("MRDamperSpencer 20 ms delay", spencer_delayed);
     // the counter works: initialize of a delayed device reserves its history
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = counter::allocations();
     let mut d = MRDamperSpencer::default();
     d.delay = 0.02;
     d.initialize(0.0).unwrap();
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before);
+    assert!(counter::allocations() > before);
 }

@@ -2,48 +2,15 @@
 //! A counting global allocator, in its own test binary with a single test.
 
 use fmi_cs::Model;
+use fmi_cs_testing::allocations::{allocations, count_this_thread, CountingAllocator};
 use fmu_road::{Road, PROFILE};
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicUsize, Ordering};
-
-struct Counting;
-
-static ALLOCATIONS: AtomicUsize = AtomicUsize::new(0);
-
-// Only the test's own thread counts: the test harness's main thread allocates now and then
-// while a test runs (seen as 4 stray allocations when the machine is loaded). A `const`
-// thread-local `Cell<bool>` needs neither allocation nor a destructor, so the allocator may
-// read it.
-thread_local! {
-    static MEASURING: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
-}
-
-fn count_if_measuring() {
-    if MEASURING.with(|m| m.get()) {
-        ALLOCATIONS.fetch_add(1, Ordering::SeqCst);
-    }
-}
-
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        count_if_measuring();
-        System.alloc(layout)
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        System.dealloc(ptr, layout)
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, size: usize) -> *mut u8 {
-        count_if_measuring();
-        System.realloc(ptr, layout, size)
-    }
-}
 
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static GLOBAL: CountingAllocator = CountingAllocator;
 
 #[test]
 fn do_step_does_not_allocate() {
-    MEASURING.with(|m| m.set(true));
+    count_this_thread();
     for p in PROFILE.items.iter().map(|it| it.name) {
         let mut r = Road {
             profile: fmu_road::profile(p),
@@ -51,13 +18,13 @@ fn do_step_does_not_allocate() {
             ..Road::default()
         };
         r.initialize(0.0).unwrap();
-        let before = ALLOCATIONS.load(Ordering::SeqCst);
+        let before = allocations();
         let mut acc = 0.0;
         for k in 0..2000 {
             r.do_step(k as f64 * 1e-3, 1e-3).unwrap();
             acc += r.z_road + r.dz_road;
         }
-        let after = ALLOCATIONS.load(Ordering::SeqCst);
+        let after = allocations();
         assert!(acc.is_finite());
         assert_eq!(
             after,
@@ -67,11 +34,11 @@ fn do_step_does_not_allocate() {
         );
     }
     // the counter works: initialize of a harmonic road does allocate
-    let before = ALLOCATIONS.load(Ordering::SeqCst);
+    let before = allocations();
     let mut r = Road {
         profile: fmu_road::profile("iso8608"),
         ..Road::default()
     };
     r.initialize(0.0).unwrap();
-    assert!(ALLOCATIONS.load(Ordering::SeqCst) > before);
+    assert!(allocations() > before);
 }
