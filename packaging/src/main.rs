@@ -80,6 +80,14 @@ fn describe_all(describe_dir: &Path) -> Result<Vec<(&'static str, Vec<Described>
         .collect()
 }
 
+/// Every cargo build this process starts from now on embeds the GUIDs and tokens of
+/// `described` (see [`EMBEDDED_TOKENS_VAR`]).
+fn embed_tokens_in_cargo_builds(described: &[(&'static str, Vec<Described>)]) {
+    let all: Vec<&Described> = described.iter().flat_map(|(_, m)| m).collect();
+    // Set before any cargo child starts; the process has no other threads here.
+    std::env::set_var(EMBEDDED_TOKENS_VAR, embedded_tokens(&all));
+}
+
 fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     let root = workspace_root();
     let describe_dir = root.join("target").join("describe");
@@ -90,9 +98,7 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     // fmi2Instantiate after a load compares strings instead of rendering descriptions.
     // check_binary_accepts below instantiates every model of the shipped binary with the
     // GUID and token rendered here: an embedded value that differed could not ship.
-    let all: Vec<&Described> = described.iter().flat_map(|(_, m)| m).collect();
-    // Set before any cargo child starts; the process has no other threads here.
-    std::env::set_var(EMBEDDED_TOKENS_VAR, embedded_tokens(&all));
+    embed_tokens_in_cargo_builds(&described);
     let built = build_platforms(all_required)?;
     eprintln!(
         "platforms: {}",
@@ -226,9 +232,7 @@ fn cross_cargo_command(args: &[String]) -> Result<(), String> {
     // recompiling fmi-cs and every FMU crate (the embedded text is part of fmi-cs's build).
     let describe_dir = root.join("target").join("describe");
     if let Ok(described) = describe_all(&describe_dir) {
-        let all: Vec<&Described> = described.iter().flat_map(|(_, m)| m).collect();
-        // Set before any cargo child starts; the process has no other threads here.
-        std::env::set_var(EMBEDDED_TOKENS_VAR, embedded_tokens(&all));
+        embed_tokens_in_cargo_builds(&described);
     }
     let mut runner = Vec::new();
     if platform.runner == Runner::Wine || platform.runner == Runner::Qemu {
