@@ -14,7 +14,7 @@ use fmi_cs::model_description::guid;
 use fmi_cs_testing::{built_library, cost_beside_bound, real_inputs, real_outputs};
 use fmi_cs_testing::{Exchange, Instance, Library};
 use fmu_damper::{
-    FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, Model, ViscousDamper,
+    FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, Model, Ports, ViscousDamper,
 };
 use std::hint::black_box;
 use std::time::Instant;
@@ -22,33 +22,7 @@ use std::time::Instant;
 const H: f64 = 1e-3;
 const STEPS: usize = 200_000;
 
-trait Ports {
-    fn set(&mut self, v: f64, x: f64, f: f64);
-    fn out(&self) -> f64;
-}
-macro_rules! ports {
-    ($($t:ty),*) => {$(
-        impl Ports for $t {
-            fn set(&mut self, v: f64, x: f64, f: f64) {
-                self.v_rel = v;
-                self.deflection = x;
-                self.force_demand = f;
-            }
-            fn out(&self) -> f64 {
-                self.force
-            }
-        }
-    )*};
-}
-ports!(
-    ViscousDamper,
-    IdealVariableDamper,
-    FrictionDamper,
-    MRDamper,
-    MRDamperSpencer
-);
-
-fn bench<M: Model + Ports>(name: &str, mut m: M) {
+fn bench<M: Ports>(name: &str, mut m: M) {
     m.initialize(0.0).unwrap();
     let w = 2.0 * std::f64::consts::PI;
     // inputs precomputed: the timing is the model's only
@@ -65,10 +39,10 @@ fn bench<M: Model + Ports>(name: &str, mut m: M) {
     let mut sum = 0.0;
     let start = Instant::now();
     for (k, &(v, x, f)) in inputs.iter().enumerate() {
-        m.set(v, x, f);
+        m.set_ports(v, x, f);
         m.update_outputs();
         m.do_step(k as f64 * H, H).unwrap();
-        sum += m.out();
+        sum += m.output_force();
     }
     let ns = start.elapsed().as_nanos() as f64 / STEPS as f64;
     black_box(sum);

@@ -32,6 +32,35 @@ pub use viscous::ViscousDamper;
 
 pub use fmi_cs::Model;
 
+/// The damper port contract in plain Rust, for callers without the C ABI (benches, tests):
+/// every damper takes `v_rel`, `deflection` and `force_demand` and gives `force`.
+pub trait Ports: Model {
+    fn set_ports(&mut self, v_rel: f64, deflection: f64, force_demand: f64);
+    fn output_force(&self) -> f64;
+}
+
+macro_rules! ports {
+    ($($t:ty),*) => {$(
+        impl Ports for $t {
+            fn set_ports(&mut self, v_rel: f64, deflection: f64, force_demand: f64) {
+                self.v_rel = v_rel;
+                self.deflection = deflection;
+                self.force_demand = force_demand;
+            }
+            fn output_force(&self) -> f64 {
+                self.force
+            }
+        }
+    )*};
+}
+ports!(
+    ViscousDamper,
+    IdealVariableDamper,
+    FrictionDamper,
+    MRDamper,
+    MRDamperSpencer
+);
+
 fmi_cs::export_fmus!(
     ViscousDamper,
     IdealVariableDamper,

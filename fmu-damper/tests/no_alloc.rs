@@ -4,37 +4,11 @@
 
 use fmi_cs_testing::allocations::{self as counter, count_this_thread, CountingAllocator};
 use fmu_damper::{
-    FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, Model, ViscousDamper,
+    FrictionDamper, IdealVariableDamper, MRDamper, MRDamperSpencer, Model, Ports, ViscousDamper,
 };
 
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
-
-trait Ports: Model {
-    fn set(&mut self, v: f64, x: f64, f: f64);
-    fn out(&self) -> f64;
-}
-macro_rules! ports {
-    ($($t:ty),*) => {$(
-        impl Ports for $t {
-            fn set(&mut self, v: f64, x: f64, f: f64) {
-                self.v_rel = v;
-                self.deflection = x;
-                self.force_demand = f;
-            }
-            fn out(&self) -> f64 {
-                self.force
-            }
-        }
-    )*};
-}
-ports!(
-    ViscousDamper,
-    IdealVariableDamper,
-    FrictionDamper,
-    MRDamper,
-    MRDamperSpencer
-);
 
 /// Allocations of 3000 steps of a stroke with a changing demand and varying steps.
 fn allocations<M: Ports>(name: &str, mut m: M) {
@@ -44,14 +18,14 @@ fn allocations<M: Ports>(name: &str, mut m: M) {
     let w = std::f64::consts::TAU * 1.3;
     for k in 0..3000 {
         let h = [1e-3, 2.5e-4, 4e-3][k % 3];
-        m.set(
+        m.set_ports(
             0.03 * w * (w * t).cos(),
             0.03 * (w * t).sin(),
             -4000.0 * (3.0 * t).cos(),
         );
         m.update_outputs();
         m.do_step(t, h).unwrap();
-        acc += m.out();
+        acc += m.output_force();
         t += h;
     }
     assert!(acc.is_finite());
