@@ -717,6 +717,9 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
                 if let Some(lo) = v.min {
                     expect_error(&inst, inst.set_reals(&[i], &[lo - 1.0 - lo.abs()]), v.name);
                 }
+                if let Some(hi) = v.max {
+                    expect_error(&inst, inst.set_reals(&[i], &[hi + 1.0 + hi.abs()]), v.name);
+                }
             }
             (Access::Real(..), Causality::Parameter, Variability::Fixed) => {
                 expect_error(&inst, inst.set_reals(&[i], &[1.0]), "fixed parameter");
@@ -727,6 +730,29 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
             }
             _ => {}
         }
+    }
+    // A call with one bad value among good ones is refused whole: the good input before
+    // the bad one keeps its value (inputs take a fast path of their own in the core).
+    let inputs = real_inputs::<M>();
+    if let [first, .., last] = inputs[..] {
+        let (_, before) = inst.get_reals(&[first]);
+        let v = &M::VARIABLES[first as usize];
+        let other = match (v.min, v.max) {
+            (_, Some(hi)) if hi > before[0] => (before[0] + hi) / 2.0,
+            (Some(lo), _) if lo < before[0] => (before[0] + lo) / 2.0,
+            _ => before[0] + 1.0,
+        };
+        expect_error(
+            &inst,
+            inst.set_reals(&[first, last], &[other, f64::NAN]),
+            "not finite",
+        );
+        assert_eq!(
+            inst.get_reals(&[first]),
+            (fmi2OK, before),
+            "{}: a refused fmi2SetReal changed it",
+            v.name
+        );
     }
     // Before initialization, a parameter's range and finiteness are checked.
     let fresh = Instance::new(lib, &model_description::guid::<M>());

@@ -60,6 +60,11 @@ use State::*;
 
 /// A function of the FMI API and the states in which the standard (and our stricter rule
 /// for Error: only FreeInstance, Reset and SetFMUstate) allows it.
+///
+/// Inlined on purpose: every call of the API checks its state through [`crate::abi::guard`]
+/// with its name as a literal, so once inlined the match on the name folds to a constant
+/// and the check costs a comparison, not a string match per call.
+#[inline(always)]
 pub fn allowed_states(function: &str) -> &'static [State] {
     match function {
         "fmi2FreeInstance" | "fmi2Reset" => &[
@@ -122,6 +127,7 @@ pub fn allowed_states(function: &str) -> &'static [State] {
 /// states of their FMI 2.0 twins. Calls of interfaces we do not offer (Model Exchange,
 /// Scheduled Execution, clocks, event mode, derivatives) are let through in every live
 /// state so that their body can say they are not supported.
+#[inline(always)]
 fn fmi3_allowed_states(function: &str) -> &'static [State] {
     match function {
         "fmi3FreeInstance" | "fmi3Reset" | "fmi3SetFMUState" => allowed_states("fmi2SetFMUstate"),
@@ -198,6 +204,21 @@ pub struct VariableInfo {
 /// How a Real variable is read from the model.
 type RealGetter<M> = fn(&M) -> f64;
 
+/// A Real input as `fmi2SetReal` needs it every communication step: its setter and the
+/// declared range, with an absent bound as an infinite one.
+struct RealInput<M> {
+    set: fn(&mut M, f64),
+    min: f64,
+    max: f64,
+}
+
+impl<M> RealInput<M> {
+    /// Whether the general path would let `x` in without a word: finite and in range.
+    fn accepts(&self, x: f64) -> bool {
+        x.is_finite() && x >= self.min && x <= self.max
+    }
+}
+
 pub struct Instance<M: Model> {
     pub(crate) logger: Logger,
     pub(crate) guid: String,
@@ -210,6 +231,10 @@ pub struct Instance<M: Model> {
     /// The getter of each value reference that is a Real variable (`fmi2GetReal` checks
     /// a reference and finds its getter with one lookup).
     real_getters: Vec<Option<RealGetter<M>>>,
+    /// The same for each value reference that is a Real input: setting inputs is the other
+    /// call of every communication step, and an input can be set in every state in which
+    /// `fmi2SetReal` is allowed, so the check is the range alone.
+    real_inputs: Vec<Option<RealInput<M>>>,
 }
 
 /// Everything that an FMU state snapshot captures.
@@ -287,6 +312,19 @@ impl<M: Model> Instance<M> {
                 .iter()
                 .map(|v| match v.access {
                     Access::Real(get, _) => Some(get),
+                    _ => None,
+                })
+                .collect(),
+            real_inputs: M::VARIABLES
+                .iter()
+                .map(|v| match v.access {
+                    Access::Real(_, Some(set)) if v.causality == Causality::Input => {
+                        Some(RealInput {
+                            set,
+                            min: v.min.unwrap_or(f64::NEG_INFINITY),
+                            max: v.max.unwrap_or(f64::INFINITY),
+                        })
+                    }
                     _ => None,
                 })
                 .collect(),
@@ -436,13 +474,27 @@ impl<M: Model> Instance<M> {
     }
 
     fn note_set(&mut self, v: &model_description::Var<M>) {
+        if v.causality == Causality::Input {
+            self.note_input_set();
+            return;
+        }
         match self.core.state {
             Instantiated | InitializationMode => self.core.needs_initialization = true,
             _ => {}
         }
-        if v.causality == Causality::Input || v.variability == Variability::Tunable {
+        if v.variability == Variability::Tunable {
             self.core.outputs_stale = true;
         }
+    }
+
+    /// What setting any input changes: outputs must be recomputed before they are read, and
+    /// before initialization is done the model must initialize itself again.
+    fn note_input_set(&mut self) {
+        match self.core.state {
+            Instantiated | InitializationMode => self.core.needs_initialization = true,
+            _ => {}
+        }
+        self.core.outputs_stale = true;
     }
 
     /// Validate every value first, then write them all: a rejected call changes nothing.
@@ -741,6 +793,21 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn set_real(&mut self, vr: &[fmi2ValueReference], values: &[f64]) -> Outcome {
+        let accepted = |(r, x): (&fmi2ValueReference, &f64)| matches!(self.real_inputs.get(*r as usize), Some(Some(input)) if input.accepts(*x));
+        if vr.iter().zip(values).all(accepted) {
+            // The common call: inputs only, every value finite and in range. It changes what
+            // the general path below would (same setters, same order, same flags), without
+            // the per-row checks that only a parameter or a rejected value needs.
+            for (&r, &x) in vr.iter().zip(values) {
+                if let Some(Some(input)) = self.real_inputs.get(r as usize) {
+                    (input.set)(&mut self.core.model, x);
+                }
+            }
+            if !vr.is_empty() {
+                self.note_input_set();
+            }
+            return Ok(());
+        }
         self.set_values(
             "fmi2SetReal",
             model_description::VarType::Real,
