@@ -95,7 +95,8 @@ const MAGIC: &[u8; 8] = b"SASFMUS1";
 /// Bump when the layout of `Core` or of any model changes incompatibly.
 // 2: the plants' snapshots gained the element states of the last derivative, split Wk
 // filter modes and shared tyre-metric windows (issue 14).
-const FORMAT_VERSION: u32 = 2;
+// 3: the road's harmonics keep their value at the start of the road (its lead-in value).
+const FORMAT_VERSION: u32 = 3;
 const DIGEST_LEN: usize = 16;
 
 /// Layout: MAGIC, format version (u32 LE), GUID length (u32 LE), GUID bytes, payload

@@ -199,7 +199,10 @@ fn c_abi() {
     // Variable steps (1 ms and 1.1 ms alternating) fall back to the direct sum: the cost
     // of every step before the recurrence.
     let inst = Instance::new(&lib, &guid);
-    assert_eq!(inst.set_string(vr::<Road>("profile"), "iso8608"), 0);
+    assert_eq!(
+        inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile("iso8608")]),
+        0
+    );
     inst.initialize();
     let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
     let mut bound = RotationBound::new(400);
@@ -220,8 +223,37 @@ fn c_abi() {
         "| iso8608, variable step (direct sum) | 400 | {figure:.0} | {bound:.0} | {:.2} |",
         figure / bound
     );
+    // A wheel still on the flat lead-in (x < 0: a rear axle at the start of a run, here
+    // 1 km behind the start): the road holds its start value.
     let inst = Instance::new(&lib, &guid);
-    assert_eq!(inst.set_string(vr::<Road>("profile"), "double_bump"), 0);
+    assert_eq!(
+        inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile("iso8608")]),
+        0
+    );
+    assert_eq!(inst.set_reals(&[vr::<Road>("offset")], &[1000.0]), 0);
+    inst.initialize();
+    let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
+    let mut bound = RotationBound::new(400);
+    let (figure, bound) = cost_beside_bound(
+        || ex.step(),
+        || {
+            bound.step();
+        },
+        20_000,
+        5,
+    );
+    println!(
+        "| iso8608, wheel on the lead-in (x < 0) | 400 | {figure:.0} | {bound:.0} | {:.2} |",
+        figure / bound
+    );
+    let inst = Instance::new(&lib, &guid);
+    assert_eq!(
+        inst.set_integers(
+            &[vr::<Road>("profile")],
+            &[fmu_road::profile("double_bump")]
+        ),
+        0
+    );
     inst.initialize();
     let ns = fmi_cs_testing::c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
     println!("| double_bump | - | {ns:.0} | - | - |");

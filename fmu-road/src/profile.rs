@@ -197,7 +197,8 @@ impl RoadSignal {
                     // Lead-in (or standing): level with the start of the road.
                     let x0 = x.max(0.0);
                     let (w, _) = fade_in(x0, *fade);
-                    return (w * h.eval(x0).0, 0.0);
+                    let r0 = if x0 == 0.0 { h.start() } else { h.eval(x0).0 };
+                    return (w * r0, 0.0);
                 }
                 let (r, dr) = h.eval(x);
                 let (w, dw) = fade_in(x, *fade);
@@ -209,7 +210,7 @@ impl RoadSignal {
                 let tau = self.tau(t) - t_start;
                 if tau < 0.0 {
                     let (w, _) = fade_in(0.0, *fade);
-                    return (w * h.eval(0.0).0, 0.0);
+                    return (w * h.start(), 0.0);
                 }
                 let (r, dr) = h.eval(tau);
                 let (w, dw) = fade_in(tau, *fade);

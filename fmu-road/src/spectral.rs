@@ -45,6 +45,10 @@ pub struct Harmonics {
     amp_omega2: Vec<f64>,
     /// Phase φ_i / 2π in turns, in [0, 1).
     phase: Vec<f64>,
+    /// `r(0)` by the direct sum: the value the road holds over its lead-in (`s < 0`), kept
+    /// because a wheel can spend seconds there (the trailer axle of a truck starts 16 m
+    /// behind the road's start) and a direct sum per step costs ~5 rotation steps.
+    start: f64,
 }
 
 /// Veltkamp split of `a` into `hi + lo`, each with at most 26 significant bits, so that
@@ -157,6 +161,7 @@ impl Harmonics {
             amp_omega: Vec::with_capacity(n),
             amp_omega2: Vec::with_capacity(n),
             phase: Vec::with_capacity(n),
+            start: 0.0,
         };
         let mut lo = edge(0);
         for j in 0..n {
@@ -174,7 +179,13 @@ impl Harmonics {
             h.phase.push(rng.uniform());
             lo = hi;
         }
+        h.start = h.eval(0.0).0;
         h
+    }
+
+    /// `r(0)`, as [`Harmonics::eval`] gives it.
+    pub fn start(&self) -> f64 {
+        self.start
     }
 
     pub fn len(&self) -> usize {

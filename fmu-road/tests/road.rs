@@ -457,6 +457,19 @@ fn lead_in_is_flat_and_continuous() {
     let at = r.signal.eval(t0 + 1e-9);
     assert_eq!(before.1, 0.0);
     assert!(before.0 != 0.0 && (before.0 - at.0).abs() < 1e-9);
+    // The lead-in holds r(0) as the direct sum gives it at x = 0 exactly (kept once, not
+    // summed every step): bit for bit.
+    let r = init(Road {
+        offset: 10.0,
+        speed: 10.0,
+        fade_in: 0.0,
+        ..road("iso8608")
+    });
+    assert_eq!(r.signal.x(1.0), 0.0);
+    assert_eq!(
+        r.signal.eval(0.5).0.to_bits(),
+        r.signal.eval(1.0).0.to_bits()
+    );
     // with the default fade-in the road starts at 0
     let r = init(Road {
         offset: 10.0,
