@@ -20,7 +20,7 @@
 //! section). Run after `cargo run --release -p packaging` and the SSPs (`cosim --dist dist
 //! ssp`):
 //!
-//! `nice cargo run --release -p packaging --example bench_system [dist/X.ssp ...]`
+//! `nice cargo run --release -p packaging --example bench_system [--steps N] [dist/X.ssp ...]`
 
 use fmi_cs::types::{fmi2Boolean, fmi2OK};
 use fmi_cs_testing::{Instance, Library};
@@ -31,8 +31,10 @@ use std::io::Read;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-/// Steps per timed round (the trace each component replays), rounds per measurement.
-const STEPS: usize = 3000;
+/// Steps per timed round (the trace each component replays; `--steps N` to change): 12 s,
+/// the truck study's measuring window, so the rear axles' lead-in (the first 0.4 s and
+/// 1.1 s at 15 m/s) weighs in as it does in a study run. Rounds per measurement.
+const STEPS: usize = 12_000;
 const ROUNDS: usize = 5;
 /// The system of the README's table: the truck under hybrid balance control (full
 /// cancellation) with MR dampers, on the gravel road at 15 m/s.
@@ -292,10 +294,10 @@ fn exchange(inst: &Instance, c: &Loaded, inputs: &[f64], outputs: &mut [f64], t:
     }
 }
 
-/// One system run of `STEPS` steps from fresh instances: ns per step, and, if `record`,
+/// One system run of `steps` steps from fresh instances: ns per step, and, if `record`,
 /// each component's inputs at every step (the trace the components replay alone; recorded
 /// in the warm-up run only, so that the timed runs do what a master does and no more).
-fn run_system(system: &System, record: bool) -> (f64, Vec<Vec<f64>>) {
+fn run_system(system: &System, record: bool, steps: usize) -> (f64, Vec<Vec<f64>>) {
     let instances: Vec<Instance> = system.components.iter().map(instantiate).collect();
     let mut outputs: Vec<Vec<f64>> = system
         .components
@@ -318,11 +320,11 @@ fn run_system(system: &System, record: bool) -> (f64, Vec<Vec<f64>>) {
     let mut trace: Vec<Vec<f64>> = system
         .components
         .iter()
-        .map(|c| Vec::with_capacity(if record { c.inputs.len() * STEPS } else { 0 }))
+        .map(|c| Vec::with_capacity(if record { c.inputs.len() * steps } else { 0 }))
         .collect();
     let h = system.step;
     let started = Instant::now();
-    for k in 0..STEPS {
+    for k in 0..steps {
         let t = k as f64 * h;
         for &((s, o), (e, i)) in &system.wires {
             inputs[e][i] = outputs[s][o];
@@ -336,37 +338,37 @@ fn run_system(system: &System, record: bool) -> (f64, Vec<Vec<f64>>) {
             }
         }
     }
-    let ns = started.elapsed().as_nanos() as f64 / STEPS as f64;
+    let ns = started.elapsed().as_nanos() as f64 / steps as f64;
     (ns, trace)
 }
 
 /// One component alone, replaying its inputs: ns per step.
-fn run_alone(c: &Loaded, trace: &[f64], h: f64) -> f64 {
+fn run_alone(c: &Loaded, trace: &[f64], h: f64, steps: usize) -> f64 {
     let inst = instantiate(c);
     let mut outputs = vec![0.0; c.outputs.len()];
     let n = c.inputs.len();
     let started = Instant::now();
-    for k in 0..STEPS {
+    for k in 0..steps {
         let inputs = &trace[k * n..(k + 1) * n];
         exchange(&inst, c, inputs, &mut outputs, k as f64 * h, h);
     }
-    started.elapsed().as_nanos() as f64 / STEPS as f64
+    started.elapsed().as_nanos() as f64 / steps as f64
 }
 
-fn bench(ssp: &Path) {
+fn bench(ssp: &Path, steps: usize) {
     let scratch = std::env::temp_dir().join(format!("bench_system_{}", std::process::id()));
     std::fs::create_dir_all(&scratch).unwrap();
     let system = load(ssp, &scratch);
-    let (_, trace) = run_system(&system, true); // warm-up, and the inputs each replays
+    let (_, trace) = run_system(&system, true, steps); // warm-up, and the inputs each replays
     let mut best_system = f64::INFINITY;
     let mut best_alone = vec![f64::INFINITY; system.components.len()];
     for _ in 0..ROUNDS {
-        best_system = best_system.min(run_system(&system, false).0);
+        best_system = best_system.min(run_system(&system, false, steps).0);
         for (best, (c, record)) in best_alone
             .iter_mut()
             .zip(system.components.iter().zip(&trace))
         {
-            *best = best.min(run_alone(c, record, system.step));
+            *best = best.min(run_alone(c, record, system.step, steps));
         }
     }
     let sum: f64 = best_alone.iter().sum();
@@ -375,7 +377,7 @@ fn bench(ssp: &Path) {
         ssp.file_name().unwrap().to_string_lossy(),
         system.components.len(),
         system.wires.len(),
-        STEPS,
+        steps,
         system.step
     );
     println!("| component | FMU | in / out | alone ns per step |");
@@ -405,7 +407,17 @@ fn bench(ssp: &Path) {
 }
 
 fn main() {
-    let args: Vec<PathBuf> = std::env::args().skip(1).map(PathBuf::from).collect();
+    let mut args = std::env::args().skip(1).peekable();
+    let mut steps = STEPS;
+    if args.peek().map(String::as_str) == Some("--steps") {
+        args.next();
+        steps = args
+            .next()
+            .and_then(|n| n.parse().ok())
+            .filter(|&n| n > 0)
+            .expect("--steps takes a positive number of steps");
+    }
+    let args: Vec<PathBuf> = args.map(PathBuf::from).collect();
     let systems = if args.is_empty() {
         let dist = workspace_root().join("dist");
         DEFAULT_SYSTEMS.iter().map(|s| dist.join(s)).collect()
@@ -413,6 +425,6 @@ fn main() {
         args
     };
     for ssp in &systems {
-        bench(ssp);
+        bench(ssp, steps);
     }
 }
