@@ -173,7 +173,11 @@ pub enum LayoutId {
 
 /// The pattern of one element as a layout declares it: DOF bits of its upper and lower
 /// point (a superset of the nonzero coefficients: a lever arm may be 0), its road input
-/// and external force input (-1 = none), whether it is unilateral.
+/// and external force input (-1 = none), whether it is unilateral. The first DOF of each
+/// point's bits must have coefficient exactly 1 (the point's own DOF, as [`Point::dof`]
+/// and [`Point::lever`] build it): the compiled loop leaves out that product `1·x = x`,
+/// and where the other point does not involve that DOF, the force's product with its
+/// lever `±1` (`g + f·1 = g + f`, `g + f·(−1) = g − f`, exact in IEEE arithmetic).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Shape {
     pub up: u8,
@@ -204,21 +208,13 @@ pub trait Layout {
     /// (every vector register is clobbered by a call).
     fn forces<const REC: bool, const FRICTION: bool>(
         m: &Mech,
-        k: &Kin,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
         gen: &mut [f64; NMAX],
         pw: &mut [f64; 3],
         rec: &mut [ElementState; EMAX],
     );
-}
-
-/// Positions, velocities and inputs at one RK4 stage.
-pub struct Kin<'a> {
-    /// `(q_i, v_i)` side by side: the compiled loops compute an element's extension and
-    /// its rate with the same coefficients in one two-lane operation (each lane is the
-    /// scalar IEEE operation, so the numbers are those of the scalar loop).
-    pub qv: [[f64; 2]; NMAX],
-    pub inp: &'a Inputs,
-    pub tau: f64,
 }
 
 /// Declare a [`Layout`]: `layout!(Name, Id, n = DOFs, [(up, lo, road, ext, unilateral), …])`.
@@ -240,14 +236,16 @@ macro_rules! layout {
             #[inline(always)]
             fn forces<const REC: bool, const FRICTION: bool>(
                 m: &$crate::mech::Mech,
-                k: &$crate::mech::Kin,
+                y: &[f64; $crate::mech::NY],
+                inp: &$crate::mech::Inputs,
+                tau: f64,
                 gen: &mut [f64; $crate::mech::NMAX],
                 pw: &mut [f64; 3],
                 rec: &mut [$crate::mech::ElementState; $crate::mech::EMAX],
             ) {
                 let mut idx = 0;
                 $(
-                    m.element_fixed::<REC, FRICTION, { $up }, { $lo }, { $road }, { $ext }, { $uni }>(idx, k, gen, pw, rec);
+                    m.element_fixed::<REC, FRICTION, { $up }, { $lo }, { $road }, { $ext }, { $uni }>(idx, y, inp, tau, gen, pw, rec);
                     idx += 1;
                 )*
                 let _ = idx;
@@ -266,22 +264,24 @@ impl Layout for Generic {
     #[inline(always)]
     fn forces<const REC: bool, const FRICTION: bool>(
         m: &Mech,
-        k: &Kin,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
         gen: &mut [f64; NMAX],
         pw: &mut [f64; 3],
         rec: &mut [ElementState; EMAX],
     ) {
-        let (q, vel) = (k.qv.map(|x| x[0]), k.qv.map(|x| x[1]));
+        let (q, vel) = (&y[..NMAX], &y[NMAX..2 * NMAX]);
         for (idx, e) in m.elems[..m.ne.min(EMAX)].iter().enumerate() {
             let (mu, ml) = (m.upper_dofs[idx], m.lower_dofs[idx]);
-            let mut d = sparse_dot(&e.upper.c, mu, &q) - sparse_dot(&e.lower.c, ml, &q);
-            let mut v = sparse_dot(&e.upper.c, mu, &vel) - sparse_dot(&e.lower.c, ml, &vel);
+            let mut d = sparse_dot(&e.upper.c, mu, q) - sparse_dot(&e.lower.c, ml, q);
+            let mut v = sparse_dot(&e.upper.c, mu, vel) - sparse_dot(&e.lower.c, ml, vel);
             if let Some(r) = e.lower.road {
                 let r = r as usize & (RMAX - 1);
-                d -= k.inp.z_road[r] + k.inp.dz_road[r] * k.tau;
-                v -= k.inp.dz_road[r];
+                d -= inp.z_road[r] + inp.dz_road[r] * tau;
+                v -= inp.dz_road[r];
             }
-            let u = e.ext.map(|j| k.inp.u[j as usize & (UMAX - 1)]);
+            let u = e.ext.map(|j| inp.u[j as usize & (UMAX - 1)]);
             let s = m.force_law::<FRICTION>(e, d, v, u, e.unilateral);
             // Only the DOFs the element touches: elsewhere the dense loop added `f·0`,
             // which leaves the sum unchanged.
@@ -295,7 +295,7 @@ impl Layout for Generic {
                 rec[idx] = s;
             }
             if let Some(r) = e.lower.road {
-                pw[0] += s.f * k.inp.dz_road[r as usize & (RMAX - 1)];
+                pw[0] += s.f * inp.dz_road[r as usize & (RMAX - 1)];
             }
             pw[1] += s.p_ext;
             pw[2] += s.p_diss;
@@ -318,8 +318,15 @@ fn for_active<L: Layout>(mut f: impl FnMut(usize)) {
     }
 }
 
+/// Whether the first DOF of the pattern `bits` has coefficient exactly 1 in `p` (a point's
+/// own DOF, as [`Point::dof`] and [`Point::lever`] build it); true for an empty pattern.
+fn unit_first(p: &Point, bits: u8) -> bool {
+    let i = bits.trailing_zeros() as usize;
+    i >= NMAX || p.c[i] == 1.0
+}
+
 /// Bits of the DOFs a point's coefficients involve.
-fn dof_mask(p: &Point) -> u8 {
+pub fn dof_mask(p: &Point) -> u8 {
     (0..NMAX)
         .filter(|&i| p.c[i] != 0.0)
         .fold(0, |m, i| m | 1 << i)
@@ -328,7 +335,7 @@ fn dof_mask(p: &Point) -> u8 {
 /// `Σ c_i x_i` over the DOFs in `mask`, ascending (exactly the dense sum without its zero
 /// terms). Bits beyond [`NMAX`] are ignored (a crafted FMU state cannot index out of range).
 #[inline(always)]
-fn sparse_dot(c: &[f64; NMAX], mask: u8, x: &[f64]) -> f64 {
+pub fn sparse_dot(c: &[f64; NMAX], mask: u8, x: &[f64]) -> f64 {
     let mut s = 0.0;
     let mut m = mask & ((1u8 << NMAX) - 1);
     while m != 0 {
@@ -397,6 +404,8 @@ impl Mech {
                     && e.lower.road.map_or(-1, |r| r as i8) == s.road
                     && e.ext.map_or(-1, |j| j as i8) == s.ext
                     && e.unilateral == s.unilateral
+                    && unit_first(&e.upper, s.up)
+                    && unit_first(&e.lower, s.lo)
             });
         self.layout = if fits { L::ID } else { LayoutId::Generic };
         fits
@@ -462,6 +471,7 @@ impl Mech {
     /// One element of a compiled layout (pattern in the const parameters): the generic
     /// loop's arithmetic with constant DOF indices. Only the layouts' `forces` call it.
     #[doc(hidden)]
+    #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn element_fixed<
         const REC: bool,
@@ -474,44 +484,67 @@ impl Mech {
     >(
         &self,
         idx: usize,
-        k: &Kin,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
         gen: &mut [f64; NMAX],
         pw: &mut [f64; 3],
         rec: &mut [ElementState; EMAX],
     ) {
         let e = &self.elems[idx];
-        let (mut up, mut lo) = ([0.0; 2], [0.0; 2]);
+        // The first DOF of each point has coefficient exactly 1 ([`Mech::use_layout`]
+        // checks it): `1·x` is `x`, so that product is left out.
+        let (u0, l0) = (UP.trailing_zeros() as usize, LO.trailing_zeros() as usize);
+        let (mut du, mut vu, mut dl, mut vl) = (0.0, 0.0, 0.0, 0.0);
         for i in 0..NMAX {
             if UP >> i & 1 == 1 {
-                let c = e.upper.c[i];
-                up = [up[0] + c * k.qv[i][0], up[1] + c * k.qv[i][1]];
+                if i == u0 {
+                    (du, vu) = (du + y[i], vu + y[NMAX + i]);
+                } else {
+                    let c = e.upper.c[i];
+                    (du, vu) = (du + c * y[i], vu + c * y[NMAX + i]);
+                }
             }
         }
         for i in 0..NMAX {
             if LO >> i & 1 == 1 {
-                let c = e.lower.c[i];
-                lo = [lo[0] + c * k.qv[i][0], lo[1] + c * k.qv[i][1]];
+                if i == l0 {
+                    (dl, vl) = (dl + y[i], vl + y[NMAX + i]);
+                } else {
+                    let c = e.lower.c[i];
+                    (dl, vl) = (dl + c * y[i], vl + c * y[NMAX + i]);
+                }
             }
         }
-        let mut dv = [up[0] - lo[0], up[1] - lo[1]];
+        let (mut d, mut v) = (du - dl, vu - vl);
         let r = ROAD as usize & (RMAX - 1);
         if ROAD >= 0 {
-            let road = [k.inp.z_road[r] + k.inp.dz_road[r] * k.tau, k.inp.dz_road[r]];
-            dv = [dv[0] - road[0], dv[1] - road[1]];
+            d -= inp.z_road[r] + inp.dz_road[r] * tau;
+            v -= inp.dz_road[r];
         }
-        let [d, v] = dv;
-        let u = (EXT >= 0).then(|| k.inp.u[EXT as usize & (UMAX - 1)]);
+        let u = (EXT >= 0).then(|| inp.u[EXT as usize & (UMAX - 1)]);
         let s = self.force_law::<FRICTION>(e, d, v, u, UNI);
         for i in 0..NMAX {
             if (UP | LO) >> i & 1 == 1 {
-                gen[i] += s.f * self.lever[idx][i];
+                // lever = upper − lower coefficient: exactly 1 or −1 at a point's first
+                // DOF when the other point does not involve it (`f·1 = f`, `g + f·(−1) =
+                // g − f`)
+                let only_up = UP >> i & 1 == 1 && LO >> i & 1 == 0;
+                let only_lo = LO >> i & 1 == 1 && UP >> i & 1 == 0;
+                if only_up && i == u0 {
+                    gen[i] += s.f;
+                } else if only_lo && i == l0 {
+                    gen[i] -= s.f;
+                } else {
+                    gen[i] += s.f * self.lever[idx][i];
+                }
             }
         }
         if REC {
             rec[idx] = s;
         }
         if ROAD >= 0 {
-            pw[0] += s.f * k.inp.dz_road[r];
+            pw[0] += s.f * inp.dz_road[r];
         }
         // (an element without external force adds p_ext = +0, which changes no sum)
         if EXT >= 0 {
@@ -534,22 +567,52 @@ impl Mech {
         dy: &mut [f64; NY],
         rec: &mut [ElementState; EMAX],
     ) {
-        let mut k = Kin {
-            qv: [[0.0; 2]; NMAX],
-            inp,
-            tau,
-        };
-        for i in 0..NMAX {
-            k.qv[i] = [y[i], y[NMAX + i]];
-        }
         let mut gen = [0.0; NMAX];
         let mut pw = [0.0; 3];
-        L::forces::<REC, FRICTION>(self, &k, &mut gen, &mut pw, rec);
+        L::forces::<REC, FRICTION>(self, y, inp, tau, &mut gen, &mut pw, rec);
         for i in 0..L::N.min(NMAX) {
             dy[i] = y[NMAX + i];
             dy[NMAX + i] = gen[i] * self.inv_mass[i];
         }
         dy[2 * NMAX..].copy_from_slice(&pw);
+    }
+
+    /// One inner RK4 stage: `f(y + a·k)` without recording. A function of its own (not
+    /// inlined into the sub-step), so that its registers are allocated for one force loop
+    /// and the stage state `y + a·k` never goes through memory. Only the positions and
+    /// velocities of the stage state are formed: the force loop does not read the energy
+    /// integrals.
+    #[inline(never)]
+    fn stage<L: Layout, const FRICTION: bool>(
+        &self,
+        y: &[f64; NY],
+        k: &[f64; NY],
+        a: f64,
+        inp: &Inputs,
+        tau: f64,
+    ) -> [f64; NY] {
+        let mut tmp = [0.0; NY];
+        for i in 0..L::N.min(NMAX) {
+            tmp[i] = y[i] + a * k[i];
+            tmp[NMAX + i] = y[NMAX + i] + a * k[NMAX + i];
+        }
+        let mut dy = [0.0; NY];
+        let mut unused = [ElementState::default(); EMAX];
+        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau, &mut dy, &mut unused);
+        dy
+    }
+
+    /// [`Mech::derivative_with`] recording, as a function of its own (see [`Mech::stage`]).
+    #[inline(never)]
+    pub fn derivative_recorded<L: Layout, const FRICTION: bool>(
+        &self,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        dy: &mut [f64; NY],
+        rec: &mut [ElementState; EMAX],
+    ) {
+        self.derivative_with::<L, true, FRICTION>(y, inp, tau, dy, rec)
     }
 
     /// Accelerations at state `y` with the inputs `inp` at the end of the step (`τ = h`).
@@ -606,15 +669,9 @@ impl Mech {
         hs: f64,
         k1: &[f64; NY],
     ) {
-        let (mut k2, mut k3, mut k4) = ([0.0; NY], [0.0; NY], [0.0; NY]);
-        let mut unused = [ElementState::default(); EMAX];
-        let mut tmp = *y;
-        for_active::<L>(|i| tmp[i] = y[i] + 0.5 * hs * k1[i]);
-        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau + 0.5 * hs, &mut k2, &mut unused);
-        for_active::<L>(|i| tmp[i] = y[i] + 0.5 * hs * k2[i]);
-        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau + 0.5 * hs, &mut k3, &mut unused);
-        for_active::<L>(|i| tmp[i] = y[i] + hs * k3[i]);
-        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau + hs, &mut k4, &mut unused);
+        let k2 = self.stage::<L, FRICTION>(y, k1, 0.5 * hs, inp, tau + 0.5 * hs);
+        let k3 = self.stage::<L, FRICTION>(y, &k2, 0.5 * hs, inp, tau + 0.5 * hs);
+        let k4 = self.stage::<L, FRICTION>(y, &k3, hs, inp, tau + hs);
         for_active::<L>(|i| y[i] += hs / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
 
@@ -800,6 +857,11 @@ impl Mech {
     /// `(bound, dof, damping_dominated)`; the DOF is the one whose own diagonal rate
     /// `max(√(K_ii/m_i), C_ii/m_i)` is largest (the mass to change to slow that motion).
     pub fn rate_bound(&self) -> (f64, usize, bool) {
+        self.rate_bound_with(&self.natural_frequencies())
+    }
+
+    /// [`Mech::rate_bound`] with the [`Mech::natural_frequencies`] already computed.
+    pub fn rate_bound_with(&self, f_nat: &[f64; NMAX]) -> (f64, usize, bool) {
         let n = self.n;
         let k = self.stiffness();
         let c = self.damping_bound();
@@ -823,11 +885,8 @@ impl Mech {
         } else {
             f64::INFINITY
         };
-        let omega_max = 2.0
-            * std::f64::consts::PI
-            * self.natural_frequencies()[..n]
-                .iter()
-                .fold(0.0_f64, |m, x| worst(m, *x));
+        let omega_max =
+            2.0 * std::f64::consts::PI * f_nat[..n].iter().fold(0.0_f64, |m, x| worst(m, *x));
         let (mut dof, mut fastest, mut damped) = (0, -1.0, false);
         for i in 0..n {
             let (wk, wc) = ((k[i][i] / self.mass[i]).sqrt(), c[i][i] / self.mass[i]);

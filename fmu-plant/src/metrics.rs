@@ -344,6 +344,7 @@ impl WkFilter {
         self.y = self.output();
     }
 
+    #[inline]
     fn output(&self) -> f64 {
         2.0 * self.x.re.iter().sum::<f64>()
     }
@@ -362,8 +363,10 @@ impl WkFilter {
 
     /// Advance by `dt` (s) to the new input sample `u`; returns the weighted output.
     /// `dt ≤ 0` (or not finite) only replaces the held input sample.
+    #[inline]
     pub fn step(&mut self, dt: f64, u: f64) -> f64 {
-        if !(dt > 0.0 && dt.is_finite()) {
+        // (0 < dt < ∞ is `dt > 0 && dt.is_finite()` in two comparisons; false for NaN)
+        if !(dt > 0.0 && dt < f64::INFINITY) {
             self.u_prev = u;
             return self.y;
         }
@@ -427,6 +430,7 @@ impl Window {
 
     /// Record a new sample; returns the part of the interval since the previous sample that
     /// lies after the start time (None if there is none).
+    #[inline]
     fn advance(&mut self, t: f64, x: f64) -> Option<Active> {
         let (has_prev, t0, x0) = (self.has_prev, self.t_prev, self.x_prev);
         if has_prev && t <= t0 {
@@ -458,6 +462,7 @@ impl Window {
     }
 
     /// Whether the last recorded sample is at or after the start time.
+    #[inline]
     fn sample_counts(&self) -> bool {
         self.has_prev && self.t_prev >= self.t_start
     }
@@ -499,6 +504,7 @@ impl RunningStats {
 
     /// [`RunningStats::update`], handing back the active part of the interval (for a
     /// companion accumulator over the same samples).
+    #[inline]
     fn update_active(&mut self, t: f64, x: f64) -> Option<Active> {
         let a = self.win.advance(t, x);
         if let Some(a) = &a {
@@ -582,6 +588,7 @@ impl FourthPowerDamage {
     }
 
     /// Normalised fourth power of the total tyre force for a dynamic tyre force `f_dyn`.
+    #[inline]
     pub fn instantaneous(&self, f_dyn: f64) -> f64 {
         let r = (self.f_static + f_dyn).max(0.0) / self.f_static;
         let r2 = r * r;
@@ -596,6 +603,7 @@ impl FourthPowerDamage {
 
     /// Integrate the active part `a` of the interval to the new sample `f_dyn` (the
     /// window has already advanced to it).
+    #[inline]
     fn accumulate(&mut self, a: Option<Active>, f_dyn: f64) {
         let fourth = self.instantaneous(f_dyn);
         if let Some(a) = a {
@@ -651,6 +659,7 @@ impl WkRms {
 
     /// New acceleration sample `a` (m/s²) at time `t`. The first call puts the filter in
     /// steady state for `a`.
+    #[inline]
     pub fn update(&mut self, t: f64, a: f64) {
         let y = if self.stats.win.has_prev {
             self.filter.step(t - self.stats.win.t_prev, a)
@@ -694,6 +703,7 @@ impl TyreForceMetrics {
     }
 
     /// New dynamic tyre force sample (N) at time `t`.
+    #[inline]
     pub fn update(&mut self, t: f64, f_dyn: f64) {
         // Both accumulators see the same samples from the same start time: their windows
         // advance identically, so one advance serves both.

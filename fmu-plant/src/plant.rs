@@ -1,7 +1,10 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
-use crate::mech::{ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX, NMAX, NY};
+use crate::mech::{
+    dof_mask, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX, NMAX,
+    NY,
+};
 use crate::metrics::{TyreForceMetrics, WkRms};
 use crate::vehicles::{
     FullCarLayout, HalfTruckLayout, PitchPlaneLayout, QuarterCarLayout, SeatLayout,
@@ -175,10 +178,12 @@ impl Plant {
         mech.lift_off = self.lift_off;
         mech.v_eps = self.v_eps;
         mech.solve_static()?;
+        // (one eigenvalue analysis serves the stability check and the f_n outputs)
+        let f_nat = mech.natural_frequencies();
         // The stability check first: where the motion is too fast (or not computable) it
         // names the parameter to change.
-        self.dt_stable = stable_substep(&mech, inertia)?;
-        self.f_nat = mech.natural_frequencies();
+        self.dt_stable = stable_substep(&mech, &f_nat, inertia)?;
+        self.f_nat = f_nat;
         if !self.f_nat.iter().all(|f| f.is_finite()) {
             return Err("the natural frequencies of the linear model could not be computed".into());
         }
@@ -283,6 +288,12 @@ impl Plant {
         let hs = h / n as f64;
         let mut k = [0.0; NY];
         let mut elements = [ElementState::default(); EMAX];
+        // The DOFs each measuring point involves (1 of 7 for a heave point): its
+        // acceleration after every sub-step sums only those terms.
+        let mut point_dofs = [0u8; PMAX];
+        for p in 0..self.np.min(PMAX) {
+            point_dofs[p] = dof_mask(&self.points[p]);
+        }
         self.mech.derivative_with::<L, false, FRICTION>(
             &self.y,
             &self.inp,
@@ -298,7 +309,7 @@ impl Plant {
             // derivative at the new state: its accelerations for the outputs and metrics,
             // the element forces for the metrics and outputs, and the first RK4 stage of
             // the next sub-step
-            self.mech.derivative_with::<L, true, FRICTION>(
+            self.mech.derivative_recorded::<L, FRICTION>(
                 &self.y,
                 &self.inp,
                 tau,
@@ -309,7 +320,7 @@ impl Plant {
             if s + 1 == n {
                 self.fill_from(&elements);
             } else {
-                self.sample(&elements);
+                self.sample(&elements, &point_dofs);
             }
             self.update_metrics(t + tau);
         }
@@ -318,10 +329,12 @@ impl Plant {
 
     /// The signals the metrics and the lift-off counter need, from the element states of
     /// the current sub-step (cheaper than [`Plant::update`]: no port outputs).
-    fn sample(&mut self, elements: &[ElementState; EMAX]) {
+    #[inline]
+    fn sample(&mut self, elements: &[ElementState; EMAX], point_dofs: &[u8; PMAX]) {
         for p in 0..self.np.min(PMAX) {
-            // the acceleration part of `Mech::point_motion` (its velocity is not needed)
-            self.acc[p] = self.points[p].dot(&self.qdd);
+            // the acceleration part of `Mech::point_motion` (its velocity is not needed),
+            // without the terms of zero coefficients: the same sum (see `sparse_dot`)
+            self.acc[p] = sparse_dot(&self.points[p].c, point_dofs[p], &self.qdd);
         }
         for c in 0..self.nc {
             let map = self.corners[c];
@@ -338,6 +351,7 @@ impl Plant {
         }
     }
 
+    #[inline]
     fn update_metrics(&mut self, t: f64) {
         for p in 0..self.np {
             self.wk[p].update(t, self.acc[p]);
@@ -444,8 +458,8 @@ impl Plant {
 /// fastest motion would need sub-steps below [`DT_MIN`]. The message names the mass of the
 /// DOF that moves fastest and the value that would be accepted (about: the mode involves
 /// other DOFs too).
-fn stable_substep(mech: &Mech, inertia: &[&str]) -> Result<f64, String> {
-    let (rate, dof, damped) = mech.rate_bound();
+fn stable_substep(mech: &Mech, f_nat: &[f64; NMAX], inertia: &[&str]) -> Result<f64, String> {
+    let (rate, dof, damped) = mech.rate_bound_with(f_nat);
     let dt = RK4_RATE_STEP / rate;
     if dt >= DT_MIN {
         return Ok(dt);
