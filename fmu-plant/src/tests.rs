@@ -1039,3 +1039,34 @@ fn every_vehicle_runs_its_compiled_layout() {
     }
     assert!(t.plant.lift_off_count > 0, "the run should lift a tyre off");
 }
+
+/// A compiled force loop leaves out the product with each point's first DOF (its
+/// coefficient is 1 in every vehicle), so a layout accepts a mechanism only where that
+/// coefficient is exactly 1; any other runs the generic loop.
+#[test]
+fn compiled_layout_requires_unit_first_coefficients() {
+    use crate::mech::LayoutId;
+    let b = HalfTruckParams::default().build().unwrap();
+    assert_eq!(b.mech.layout, LayoutId::HalfTruck);
+    // (element, upper point?): suspension body point, articulation on both sides, tyre
+    // wheel point, suspension wheel point
+    for (elem, upper) in [(0, true), (6, true), (6, false), (3, true), (1, false)] {
+        let mut m = b.mech.clone();
+        let p = if upper {
+            &mut m.elems[elem].upper
+        } else {
+            &mut m.elems[elem].lower
+        };
+        let i = p.c.iter().position(|&c| c != 0.0).unwrap();
+        assert_eq!(p.c[i], 1.0);
+        p.c[i] = 0.5;
+        assert!(
+            !m.use_layout::<HalfTruckLayout>(),
+            "element {elem} ({}) with first coefficient 0.5",
+            if upper { "upper" } else { "lower" }
+        );
+        assert_eq!(m.layout, LayoutId::Generic);
+    }
+    let mut m = b.mech.clone();
+    assert!(m.use_layout::<HalfTruckLayout>());
+}
