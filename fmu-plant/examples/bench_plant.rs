@@ -99,8 +99,7 @@ fn main() {
     drop(lib);
 
     // fmi2Instantiate + fmi2FreeInstance: the first call of a model in a loaded library
-    // computes its GUID (renders its model description) and builds the plant of the
-    // default parameters; later ones compare the cached GUID and copy the built plant.
+    // computes its GUID (renders its model description), later ones compare the cached one.
     println!();
     println!(
         "| FMU | first fmi2Instantiate after load [µs] | fmi2Instantiate + fmi2FreeInstance [µs] |"

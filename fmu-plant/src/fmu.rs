@@ -103,22 +103,13 @@ macro_rules! plant_model {
         }
 
         impl Default for $ty {
-            /// fmi2Instantiate starts every instance from here. The published defaults
-            /// always build the same plant (static equilibrium, eigenvalue analyses, filter
-            /// design: most of an instantiation's cost), so it is built once per process
-            /// and each instance starts as a copy of it: the same numbers, bit for bit.
             fn default() -> Self {
-                static BUILT: std::sync::OnceLock<$ty> = std::sync::OnceLock::new();
-                BUILT
-                    .get_or_init(|| {
-                        let mut m = $ty {
-                            p: $default,
-                            plant: Plant::default(),
-                        };
-                        m.init(0.0).expect("default parameters are valid");
-                        m
-                    })
-                    .clone()
+                let mut m = $ty {
+                    p: $default,
+                    plant: Plant::default(),
+                };
+                m.init(0.0).expect("default parameters are valid");
+                m
             }
         }
 
