@@ -113,6 +113,13 @@ pub trait Law: Default + Clone + Serialize + for<'de> Deserialize<'de> + 'static
     /// law keep internal state; the controller only keeps the changes of samples that are
     /// committed, so this may be called repeatedly for the same sample.
     fn demand(&mut self, s: &Sensors) -> Demand;
+
+    /// `demand` is a pure function of the parameters and the sensors (it never changes
+    /// `self`). Then, without measurement noise, the sample `do_step` takes at `t + h` from
+    /// the inputs still held is the sample it has just committed at `t`, and its demand is
+    /// reused instead of asked again (bit-identical: the same function of the same values).
+    /// `false`, the safe default, always asks the law.
+    const STATELESS: bool = false;
 }
 
 /// Previous samples the chatter-removal cubic is fitted through ([Riazian & Zarkandy]: "the best curve
@@ -429,6 +436,12 @@ impl<L: Law> Controller<L> {
     /// Compute the trial sample for the current point (if one is due) and the outputs.
     /// Never touches the committed state: idempotent.
     fn compute(&mut self) {
+        self.compute_with(None)
+    }
+
+    /// [`Self::compute`], given (if `known` is `Some`) the law's demand and the measured
+    /// `v_rel` of the sensors this point measures (see [`Law::STATELESS`]).
+    fn compute_with(&mut self, known: Option<(Demand, f64)>) {
         let c = &self.committed;
         let k = self.sample_index_now();
         if k < c.next_k {
@@ -448,11 +461,20 @@ impl<L: Law> Controller<L> {
             // Same sample, same inputs: the outputs already hold its result.
             return;
         }
-        let s = self.measured(k);
         let mut law = self.law.clone();
-        let d = law.demand(&s);
+        let (d, v_rel) = match known {
+            Some(known) => {
+                // what `measured(k)` leaves behind without noise: zeros for sample k
+                self.noise_k = Some(k);
+                known
+            }
+            None => {
+                let s = self.measured(k);
+                (law.demand(&s), s.v_rel)
+            }
+        };
         let (force, on, chatter) = if self.chatter_removal {
-            self.smooth(d, s.v_rel)
+            self.smooth(d, v_rel)
         } else {
             (d.force, d.on, false)
         };
@@ -467,7 +489,7 @@ impl<L: Law> Controller<L> {
             u: self.u,
             law,
             raw: d.force,
-            v_rel: s.v_rel,
+            v_rel,
             force,
             on,
             chatter,
@@ -510,6 +532,28 @@ impl<L: Law> Controller<L> {
         }
         let f = f.clamp(lo, hi);
         (f, f.abs() >= self.on_threshold, true)
+    }
+
+    /// The law's demand and measured `v_rel` of the trial about to be committed, when a
+    /// later sample of the same inputs must give the same ones: the law is stateless and
+    /// nothing is added to the inputs (no noise channel on; the deadband is a function of
+    /// the input alone). Without chatter the trial's `on` is the law's own; while chatter
+    /// is smoothed it is not, and the law is asked again.
+    fn reusable_demand(&self) -> Option<(Demand, f64)> {
+        if !L::STATELESS || self.noise_std.to_array().iter().any(|&s| s != 0.0) {
+            return None;
+        }
+        let tr = self
+            .trial
+            .as_ref()
+            .filter(|tr| !tr.chatter && tr.u == self.u)?;
+        Some((
+            Demand {
+                force: tr.raw,
+                on: tr.on,
+            },
+            tr.v_rel,
+        ))
     }
 
     /// Commit the trial sample (if any) of the current point.
@@ -564,10 +608,11 @@ where
         // point from the inputs as they are now, then commit it.
         self.time = t;
         self.compute();
+        let known = self.reusable_demand();
         self.commit();
         self.time = t + h;
         // Outputs at t + h with the inputs still held (the master will set new ones).
-        self.compute();
+        self.compute_with(known);
         Ok(())
     }
 

@@ -31,6 +31,7 @@ impl Default for Passive {
 }
 
 impl Law for Passive {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_non_negative(&[("c", self.c)])
     }
@@ -75,6 +76,7 @@ impl Default for SkyhookOnOff {
 }
 
 impl Law for SkyhookOnOff {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)
     }
@@ -138,6 +140,7 @@ impl Default for SkyhookContinuous {
 }
 
 impl Law for SkyhookContinuous {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)?;
         check_non_negative(&[("c_sky", self.c_sky)])
@@ -209,6 +212,7 @@ impl Default for Groundhook {
 }
 
 impl Law for Groundhook {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)?;
         check_non_negative(&[("c_gnd", self.c_gnd)])
@@ -262,6 +266,7 @@ impl Default for HybridSkyGround {
 }
 
 impl Law for HybridSkyGround {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)?;
         check_non_negative(&[("g", self.g), ("alpha", self.alpha)])?;
@@ -348,6 +353,7 @@ impl Default for Add {
 }
 
 impl Law for Add {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)
     }
@@ -412,6 +418,7 @@ impl Default for SkyhookAdd {
 }
 
 impl Law for SkyhookAdd {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)?;
         if !is_positive(self.f_cross) {
@@ -515,6 +522,7 @@ impl Default for Balance {
 }
 
 impl Law for Balance {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_non_negative(&[
             ("b", self.b),
@@ -588,6 +596,7 @@ impl Default for HybridBalance {
 }
 
 impl Law for HybridBalance {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_non_negative(&[
             ("b_r", self.b_r),
@@ -652,6 +661,7 @@ impl Default for Fuzzy {
 }
 
 impl Law for Fuzzy {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_c_range(self.c_min, self.c_max)?;
         for (name, r) in [
@@ -718,6 +728,7 @@ impl Default for FuzzyVsc {
 }
 
 impl Law for FuzzyVsc {
+    const STATELESS: bool = true;
     fn check(&self) -> Result<(), String> {
         check_non_negative(&[("eta", self.eta)])?;
         for (name, r) in [("x_width", self.x_width), ("v_width", self.v_width)] {

@@ -2,8 +2,8 @@
 //! parameter checks and the swappability of the port set.
 
 use crate::controller::{
-    clip_damping, cubic_extrapolation_weights, gaussian, Controller, Law, Sensors, CHATTER_WINDOW,
-    COMMON_ROWS, INPUT_NAMES,
+    clip_damping, cubic_extrapolation_weights, gaussian, Controller, Demand, Law, Sensors,
+    CHATTER_WINDOW, COMMON_ROWS, INPUT_NAMES,
 };
 use crate::fuzzy;
 use crate::*;
@@ -895,4 +895,101 @@ fn bad_parameters_are_refused_naming_the_parameter() {
     for (id, r) in for_all_models!(ok) {
         assert!(r.is_ok(), "{id}: {r:?}");
     }
+}
+
+// ----- reuse of the committed sample's demand (Law::STATELESS) ---------------------------
+
+/// A law asked every time: the same demand as `L`, but not declared stateless.
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
+struct AlwaysAsked<L>(L);
+
+impl<L: Law> Law for AlwaysAsked<L> {
+    fn check(&self) -> Result<(), String> {
+        self.0.check()
+    }
+    fn demand(&mut self, s: &Sensors) -> Demand {
+        self.0.demand(s)
+    }
+}
+
+crate::controller_fmu!(AlwaysAsked<Fuzzy>, "AlwaysAskedFuzzy", "test", "test", []);
+crate::controller_fmu!(
+    AlwaysAsked<Balance>,
+    "AlwaysAskedBalance",
+    "test",
+    "test",
+    []
+);
+
+/// Issue 14: `do_step` reuses the demand of the sample it has just committed for the
+/// outputs at `t + h` instead of asking a stateless law again. Every output an importer can
+/// read (before and after each step, with and without reading in between) and the whole
+/// serialized state are bit-identical to a law that is asked every time, for sample periods
+/// shorter than, equal to and longer than the step, with noise and with chatter removal.
+#[test]
+fn reusing_the_committed_demand_changes_no_output_and_no_state() {
+    fn compare<L: Law>(configure: impl Fn(&mut Controller<L>) + Copy)
+    where
+        Controller<L>: Describe,
+        Controller<AlwaysAsked<L>>: Describe,
+    {
+        let h = 1e-3;
+        let inputs = chatter_inputs(600, h);
+        for period in [4e-4, 1e-3, 2.5e-3, 1e-2] {
+            for noise in [false, true] {
+                let mut a = Controller::<L>::default();
+                configure(&mut a);
+                a.sample_period = period;
+                if noise {
+                    a.noise_std.v_rel = 1e-3;
+                }
+                let mut b = Controller::with_law(AlwaysAsked(a.law.clone()));
+                b.sample_period = a.sample_period;
+                b.noise_std = a.noise_std;
+                b.chatter_removal = a.chatter_removal;
+                a.initialize(0.0).unwrap();
+                b.initialize(0.0).unwrap();
+                for (n, u) in inputs.iter().enumerate() {
+                    let t = n as f64 * h;
+                    (a.u, b.u) = (*u, *u);
+                    // every third point the master steps without reading first
+                    if n % 3 != 0 {
+                        a.update_outputs();
+                        b.update_outputs();
+                        assert_eq!(
+                            (a.force_demand.to_bits(), a.switch_count),
+                            (b.force_demand.to_bits(), b.switch_count),
+                            "read before the step, period {period} noise {noise} point {n}"
+                        );
+                    }
+                    a.do_step(t, h).unwrap();
+                    b.do_step(t, h).unwrap();
+                    assert_eq!(
+                        (
+                            a.force_demand.to_bits(),
+                            a.damper_on,
+                            a.switch_count,
+                            a.chatter_active
+                        ),
+                        (
+                            b.force_demand.to_bits(),
+                            b.damper_on,
+                            b.switch_count,
+                            b.chatter_active
+                        ),
+                        "period {period} noise {noise} point {n}"
+                    );
+                    assert_eq!(
+                        postcard::to_allocvec(&a).unwrap(),
+                        postcard::to_allocvec(&b).unwrap(),
+                        "state, period {period} noise {noise} point {n}"
+                    );
+                }
+                assert!(a.switch_count > 0, "the run switches");
+            }
+        }
+    }
+    compare::<Fuzzy>(|_| {});
+    compare::<Balance>(|c| c.chatter_removal = true);
+    compare::<Balance>(|_| {});
 }
