@@ -1,12 +1,20 @@
-//! `fmi2DoStep` cost per device: the model's `update_outputs` + `do_step` at h = 1 ms, as
-//! the FMI layer calls them after new inputs, on a 22 mm / 1 Hz stroke with a varying
-//! demand (so the inverse models and the lag are exercised every step).
+//! `fmi2DoStep` cost per device: the model's `update_outputs` + `check_step` + `do_step`
+//! at h = 1 ms, as the FMI layer calls them after new inputs and a read of the outputs, and
+//! `check_step` + `do_step` alone (an exchange without a read in between, what the C-ABI
+//! figure below asks of the model), on a 22 mm / 1 Hz stroke with a varying demand (so the
+//! inverse models and the lag are exercised every step); the fastest of five rounds of
+//! 200 000 steps.
 //!
 //! Then one co-simulation exchange through the C ABI of the built library, as a fast master
 //! does it: `fmi2SetReal(v_rel, deflection, force_demand)` + `fmi2DoStep` (1 ms) +
 //! `fmi2GetReal` (every Real output), on the same stroke, beside the same exchange of the
 //! `ViscousDamper` (the least a damper FMU costs through the ABI), measured in interleaved
 //! rounds of the same run; MRDamperSpencer's absolute target (issue 14) is 300 ns.
+//!
+//! Inputs: one period of the stroke (1 000 steps of 1 ms) is computed once into a table
+//! before anything is timed, and every timed loop (in-process, figure and bound alike)
+//! reads its inputs from it, so no libm `sin`/`cos` of the harness (three per step, some
+//! 50 ns) is counted as the device's cost or hides in the bound.
 //!
 //! `nice cargo run --release -p fmu-damper --example bench_damper`
 
@@ -21,32 +29,54 @@ use std::time::Instant;
 
 const H: f64 = 1e-3;
 const STEPS: usize = 200_000;
+/// Steps per period of the 1 Hz stroke.
+const PERIOD: usize = 1000;
 
-fn bench<M: Ports>(name: &str, mut m: M) {
-    m.initialize(0.0).unwrap();
-    let w = 2.0 * std::f64::consts::PI;
-    // inputs precomputed: the timing is the model's only
-    let inputs: Vec<(f64, f64, f64)> = (0..STEPS)
-        .map(|k| {
-            let t = k as f64 * H;
-            (
-                0.022 * w * (w * t).cos(),
-                0.022 * (w * t).sin(),
-                -3000.0 * (w * t + 0.3).cos(),
-            )
-        })
-        .collect();
-    let mut sum = 0.0;
-    let start = Instant::now();
-    for (k, &(v, x, f)) in inputs.iter().enumerate() {
-        m.set_ports(v, x, f);
-        m.update_outputs();
-        m.do_step(k as f64 * H, H).unwrap();
-        sum += m.output_force();
+/// `(v_rel, deflection, force_demand)` at step `k` of one period of the stroke.
+fn stroke_at(k: usize) -> [f64; 3] {
+    let w = std::f64::consts::TAU;
+    let t = k as f64 * H;
+    [
+        0.022 * w * (w * t).cos(),
+        0.022 * (w * t).sin(),
+        -3000.0 * (w * t + 0.3).cos(),
+    ]
+}
+
+/// One period of the stroke, computed once before any timing.
+fn table() -> &'static [[f64; 3]; PERIOD] {
+    static TABLE: std::sync::OnceLock<[[f64; 3]; PERIOD]> = std::sync::OnceLock::new();
+    TABLE.get_or_init(|| std::array::from_fn(stroke_at))
+}
+
+/// Fastest of five rounds: new inputs, then `update_outputs` (a master reading the outputs
+/// first) and `do_step`, and (what one C-ABI exchange asks of the model) `do_step` alone.
+fn bench<M: Ports>(name: &str, m: M) {
+    let table = table();
+    let round = |read: bool| {
+        let mut m = m.clone();
+        m.initialize(0.0).unwrap();
+        let mut sum = 0.0;
+        let start = Instant::now();
+        for k in 0..STEPS {
+            let [v, x, f] = table[k % PERIOD];
+            m.set_ports(v, x, f);
+            if read {
+                m.update_outputs();
+            }
+            m.check_step(H).unwrap();
+            m.do_step(k as f64 * H, H).unwrap();
+            sum += m.output_force();
+        }
+        black_box(sum);
+        start.elapsed().as_nanos() as f64 / STEPS as f64
+    };
+    let (mut cycle, mut step) = (f64::INFINITY, f64::INFINITY);
+    for _ in 0..5 {
+        cycle = cycle.min(round(true));
+        step = step.min(round(false));
     }
-    let ns = start.elapsed().as_nanos() as f64 / STEPS as f64;
-    black_box(sum);
-    println!("{name:<22} {ns:8.1} ns per 1 ms step (update_outputs + do_step)");
+    println!("{name:<22} {cycle:8.1} ns update_outputs + do_step {step:8.1} ns do_step");
 }
 
 fn main() {
@@ -75,14 +105,10 @@ fn main() {
     println!("(MRDamperSpencer target: 300 ns)");
 }
 
-/// The stroke of [`bench`] as the C-ABI inputs `v_rel`, `deflection`, `force_demand`.
+/// The stroke of [`bench`] as the C-ABI inputs `v_rel`, `deflection`, `force_demand`: the
+/// table's entry of the step at `t` (the exchange advances `t` by `H` from 0).
 fn stroke(k: usize, t: f64) -> f64 {
-    let w = std::f64::consts::TAU;
-    match k {
-        0 => 0.022 * w * (w * t).cos(),
-        1 => 0.022 * (w * t).sin(),
-        _ => -3000.0 * (w * t + 0.3).cos(),
-    }
+    table()[(t * (1.0 / H) + 0.5) as usize % PERIOD][k]
 }
 
 fn exchange<M: Model>(lib: &Library) {

@@ -72,12 +72,25 @@ pub struct Segment {
     pub y0: f64,
     /// Lag time constant (0: the output equals the input).
     pub tau: f64,
+    /// `exp(−len/tau)`, the lag's decay over the whole piece (0 without lag): computed once
+    /// for the piece's end value, and what an integrator stepping the piece in one sub-step
+    /// needs again.
+    pub decay: f64,
 }
 
 impl Segment {
     /// Actuator output at `s0 + sigma`, `0 ≤ sigma ≤ len`.
     pub fn value(&self, sigma: f64) -> f64 {
         lag_value(self.u, self.y0, self.tau, sigma)
+    }
+
+    /// Actuator output at the end of the piece, `value(len)`.
+    pub fn end_value(&self) -> f64 {
+        if self.tau > 0.0 {
+            self.u + (self.y0 - self.u) * self.decay
+        } else {
+            self.u
+        }
     }
 
     /// Integral of the actuator output over the piece.
@@ -97,6 +110,10 @@ pub struct Actuator {
     before: f64,
     /// Lag output at the time of the last `advance` (or at the start).
     y: f64,
+    /// `exp(−len/tau)` of the piece length with these bits: a master stepping at a fixed
+    /// step asks for the same decay every step. Not part of an FMU state.
+    #[serde(skip)]
+    decay_cache: Option<(u64, f64)>,
 }
 
 impl Actuator {
@@ -124,6 +141,7 @@ impl Actuator {
         self.history.clear();
         self.before = initial;
         self.y = initial;
+        self.decay_cache = None;
         Ok(())
     }
 
@@ -165,6 +183,14 @@ impl Actuator {
     /// Record the command that holds from `t` on (the sample of this communication point).
     /// A later or equal time stamp already stored (a repeated point) is replaced.
     pub fn record(&mut self, t: f64, u: f64) {
+        if self.delay == 0.0 {
+            // Without delay a command is in force from its own instant on and nothing older
+            // is ever asked for again (every later request is at or after `t`): it is the
+            // one command, and the history stays empty.
+            self.history.clear();
+            self.before = u;
+            return;
+        }
         let tol = tolerance(t);
         while self.history.back().is_some_and(|&(tk, _)| tk >= t - tol) {
             self.history.pop_back();
@@ -185,14 +211,40 @@ impl Actuator {
         }
     }
 
+    /// `exp(−len/tau)` (0 without lag), remembered for the last `len`.
+    fn decay(&mut self, len: f64) -> f64 {
+        if self.tau <= 0.0 {
+            return 0.0;
+        }
+        let key = len.to_bits();
+        match self.decay_cache {
+            Some((k, decay)) if k == key => decay,
+            _ => {
+                let decay = (-len / self.tau).exp();
+                self.decay_cache = Some((key, decay));
+                decay
+            }
+        }
+    }
+
     /// Advance from `t` to `t + h`, calling `piece` for every sub-interval on which the
     /// delayed command is constant (in time order). Returns the integral of the output
     /// over the step.
     pub fn advance(&mut self, t: f64, h: f64, mut piece: impl FnMut(&Segment)) -> f64 {
+        let mut integral = 0.0;
+        self.advance_pieces(t, h, |seg| {
+            piece(seg);
+            integral += seg.integral();
+        });
+        integral
+    }
+
+    /// [`Self::advance`] without the integral of the output (one `exp_m1` per piece that a
+    /// device integrating its own state does not need).
+    pub fn advance_pieces(&mut self, t: f64, h: f64, mut piece: impl FnMut(&Segment)) {
         let end = t + h;
         let mut s = t;
         let mut y = self.y;
-        let mut integral = 0.0;
         loop {
             let u = self.command_at(s - self.delay);
             let next = self.next_change_after(s - self.delay) + self.delay;
@@ -202,17 +254,18 @@ impl Actuator {
             } else {
                 next
             };
+            let len = s1 - s;
             let seg = Segment {
                 s0: s,
-                len: s1 - s,
+                len,
                 u,
                 y0: y,
                 tau: self.tau,
+                decay: self.decay(len),
             };
             if seg.len > 0.0 {
                 piece(&seg);
-                integral += seg.integral();
-                y = seg.value(seg.len);
+                y = seg.end_value();
             }
             s = s1;
             if s1 >= end {
@@ -236,7 +289,6 @@ impl Actuator {
                 break;
             }
         }
-        integral
     }
 }
 
