@@ -20,6 +20,9 @@
 //! millisecond at 0.14 m/s, so an explicit integrator of `ż` in time needs dozens of
 //! sub-steps per step; followed exactly in `u`, the hysteresis adds no stiffness at all.
 
+/// Relative distance from `z∞` within which a loading stroke leaves `z` as it is.
+const SATURATED: f64 = 4.0 * f64::EPSILON;
+
 /// The Bouc–Wen map `z0 → z` over a monotone stroke `du`, for n = 2.
 #[derive(Debug, Clone, Copy)]
 pub struct Hysteresis {
@@ -85,6 +88,28 @@ impl Hysteresis {
         a * (2.0 * gamma / (beta + gamma)).max(1.0)
     }
 
+    /// `dz/du` at `z` on a stroke in the direction of `du` (its sign only): `A − (β+γ)·z²`
+    /// loading (`z·du ≥ 0`, never below 0, and 0 where [`Self::advance`] keeps a saturated
+    /// `z`), `A + (γ−β)·z²` unloading.
+    #[inline]
+    pub fn slope(&self, z: f64, du: f64) -> f64 {
+        let z2 = z * z;
+        if z * du >= 0.0 {
+            if self.z_limit - z.abs() <= SATURATED * self.z_limit {
+                return 0.0; // where `load` keeps z
+            }
+            (self.a - self.a * z2 * self.inv_z_limit * self.inv_z_limit).max(0.0)
+        } else {
+            self.a + self.k_unload * self.k_unload * self.inv_a * z2
+        }
+    }
+
+    /// `k = √(A(β+γ))`: `1/k` is the width of the knee in the stroke, the scale on which
+    /// `z` saturates.
+    pub fn knee_rate(&self) -> f64 {
+        self.k_load
+    }
+
     /// The value `z` settles to on a long stroke, `√(A/(β+γ))`.
     pub fn limit(&self) -> f64 {
         self.z_limit
@@ -95,7 +120,11 @@ impl Hysteresis {
     /// division (this is on the integrator's critical path, four times per sub-step).
     #[inline]
     fn load(&self, z0: f64, du: f64) -> f64 {
-        if du == 0.0 {
+        // Saturated: `±z∞` is the fixed point of the loading map, and from within a few
+        // units in the last place of it a stroke moves `z` by less than that distance
+        // (`z∞ − z` shrinks by `e ≤ 1` per stroke). Keeping `z0` is exact to rounding and
+        // spares the `exp` and the division on most of a long stroke.
+        if du == 0.0 || self.z_limit - z0.abs() <= SATURATED * self.z_limit {
             return z0;
         }
         let e = (-2.0 * self.k_load * du.abs()).exp();
@@ -197,6 +226,21 @@ mod tests {
         assert!((h.advance(-zl, 1.0) - zl).abs() < 1e-15);
         assert!((h.advance(0.3 * zl, -1.0) + zl).abs() < 1e-15);
         assert_eq!(h.advance(0.5 * zl, 0.0), 0.5 * zl);
+        // saturated: the limit is a fixed point, kept exactly, and so is z within rounding
+        // of it; a hair further below (δ = 1 − z/z∞ = 1e-9), z moves toward the limit and
+        // never past it, δ shrinking by e^(−2k·du) (1 − tanh w ≈ 2e^(−2w); the fine
+        // reference cannot tell: its increments are a few units in the last place of z)
+        let k = (301.0f64 * 2.0 * 3.63e6).sqrt();
+        for s in [1.0, -1.0] {
+            assert_eq!(h.advance(s * zl, s * 1e-3), s * zl);
+            let z0 = s * zl * (1.0 - 2.0 * f64::EPSILON);
+            assert_eq!(h.advance(z0, s * 1e-3), z0);
+            let z0 = s * zl * (1.0 - 1e-9);
+            let moved = h.advance(z0, s * 1e-5);
+            let shrink = (1.0 - moved / (s * zl)) / (1e-9 * (-2.0 * k * 1e-5).exp());
+            assert!((shrink - 1.0).abs() < 1e-5, "{shrink}");
+            assert!(s * (moved - z0) > 0.0 && s * (s * zl - moved) >= 0.0);
+        }
         assert_eq!(Hysteresis::max_slope(301.0, 3.63e6, 3.63e6), 301.0);
         let tan = Hysteresis::new(301.0, 1.0e6, 3.63e6);
         let steepest = slope(tan.limit(), -1.0, 301.0, 1.0e6, 3.63e6);

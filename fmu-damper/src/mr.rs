@@ -14,8 +14,10 @@
 //! `I ∈ [0, I_max]` whose force, in the damper's present state and at the present
 //! velocity, is closest to the demand (regula falsi with the Illinois modification on
 //! `[0, I_max]`, exact in one iteration when the force is affine in `I` as in the
-//! Bouc–Wen model; for Spencer's model the force is a rational function of `I` and
-//! monotone on the loading branch). That command goes through the shared delay and the
+//! Bouc–Wen model; for Spencer's model the force is a rational function of `I` whose
+//! equation `F(I) = demand` is a quadratic, solved in closed form). The command of the
+//! present inputs and state is remembered, so `update_outputs` then `do_step` ask the
+//! inverse model once. That command goes through the shared delay and the
 //! first-order lag ([Guglielmino 2008] §7.6.9: 11 ms, 5–20 ms studied). `fail_safe = true` holds
 //! the current at 0 A whatever the demand: the "passive MR damper" of the truck study.
 //!
@@ -27,12 +29,15 @@
 //! Integration. `v_rel` and `deflection` are held over a step: `x(s) = deflection +
 //! v_rel·(s − t)`. The state (and the dissipated energy, as an extra state) is integrated
 //! inside each piece on which the delayed command is constant, with the lagged current in
-//! closed form at every stage. Spencer's model with n = 2 (its published exponent) follows
-//! its hysteresis exactly ([`crate::hysteresis`]: the Bouc–Wen equation is a Riccati
-//! equation in the stroke of its element) and integrates only the slow internal
-//! displacement by RK4, on 1–2 sub-steps per millisecond whatever γ, β and the velocity.
-//! The Bouc–Wen model of the truck study, and Spencer's with any other n, integrate the
-//! hysteresis in time by RK4 on sub-steps sized from its local stiffness.
+//! closed form at every stage. With n = 2 (the published exponent of both) the hysteresis
+//! is followed exactly ([`crate::hysteresis`]: the Bouc–Wen equation is a Riccati equation
+//! in the stroke of its element). The truck study's `z` is driven by the deflection
+//! itself, so its step is the closed form and a Simpson quadrature of the energy. Spencer's
+//! `z` is driven by its internal displacement, whose scalar equation is stiff where the
+//! knee is steep: an exponential Rosenbrock integrator (exprb32), exact on its linear part,
+//! takes it in one 1 ms sub-step (two where its error estimate asks) whatever γ, β, α and
+//! the velocity. Any other n integrates the hysteresis in time by RK4 on sub-steps sized
+//! from its local stiffness.
 
 use crate::actuator::{Actuator, Segment};
 use crate::hysteresis::Hysteresis;
@@ -110,6 +115,9 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
     /// `(γ + |β|)^(1/n)` at a given velocity).
     fn hysteresis_rate(&self) -> (f64, f64);
 
+    /// The closed form of the Bouc–Wen element for n = 2 (used only when n = 2).
+    fn hysteresis(&self) -> Hysteresis;
+
     /// Advance `state` (`[z, y, energy]`) over one piece of a step on which the delayed
     /// command is constant. By default: RK4 on sub-steps sized from [`Self::stiffness`].
     fn advance_piece(&self, state: &mut MrState, piece: &Piece) {
@@ -126,6 +134,20 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
     /// `rate` (needing `n` sub-steps per design step) are refused, and what would work.
     fn too_stiff(&self, rate: f64, n: f64) -> String {
         hysteresis_too_stiff(self, rate, n)
+    }
+
+    /// The inverse model in closed form: the current in `[0, i_max]` whose resisting force
+    /// is closest to `target`, and whether `target` is out of reach (`None`: the generic
+    /// search of [`Mr::command`]).
+    fn inverse(
+        &self,
+        _s: &MrState,
+        _x: f64,
+        _v: f64,
+        _target: f64,
+        _i_max: f64,
+    ) -> Option<(f64, bool)> {
+        None
     }
 }
 
@@ -155,6 +177,8 @@ pub struct Piece {
     /// [`MrPhysics::velocity_factor`] of `v`.
     pub vf: f64,
     pub i_max: f64,
+    /// [`MrPhysics::hysteresis`], computed once per instance (three square roots).
+    pub hysteresis: Hysteresis,
 }
 
 impl Piece {
@@ -297,6 +321,79 @@ impl MrPhysics for BoucWen {
 
     fn hysteresis_rate(&self) -> (f64, f64) {
         (self.gamma + self.beta.abs(), self.n)
+    }
+
+    fn hysteresis(&self) -> Hysteresis {
+        Hysteresis::new(self.a, self.beta, self.gamma)
+    }
+
+    fn advance_piece(&self, state: &mut MrState, piece: &Piece) {
+        if self.n == 2.0 {
+            self.advance_exact(state, piece)
+        } else {
+            rk4_piece(self, state, piece)
+        }
+    }
+
+    fn substep_rate(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
+        if self.n == 2.0 {
+            // the knee rate √(A(β+γ)) of Hysteresis, without building one per step
+            (self.a * (self.beta + self.gamma)).sqrt() * v.abs() / KNEE_PER_INTERVAL
+        } else {
+            self.stiffness(s, x, v, i_max) / STEP_PER_STIFFNESS
+        }
+    }
+}
+
+/// Knee widths of stroke per interval of the energy quadrature of the exact Bouc–Wen route:
+/// Simpson's rule on `tanh` over one knee width is within 1e-4 of its integral.
+const KNEE_PER_INTERVAL: f64 = 1.0;
+
+impl BoucWen {
+    /// The truck study's `z` is driven by the deflection itself, `ż = f(z, ẋ)` (eq. 7.6),
+    /// and `x` moves monotonically over a step: for n = 2, `z` along the step is the
+    /// closed form [`Hysteresis`] of the stroke `v·σ`, so nothing is integrated; only the
+    /// absorbed energy `∫F·v` is a quadrature (Simpson, `z` and the lagged current exact
+    /// at its nodes) on intervals of at most [`KNEE_PER_INTERVAL`] knee widths of stroke
+    /// (one interval per 1 ms step below 0.38 m/s with the published parameters, where RK4
+    /// took two sub-steps of four stages each).
+    fn advance_exact(&self, state: &mut MrState, piece: &Piece) {
+        let hysteresis = piece.hysteresis;
+        let (seg, v, vf) = (&piece.seg, piece.v, piece.vf);
+        let knees = hysteresis.knee_rate() * (v * seg.len).abs() / KNEE_PER_INTERVAL;
+        let n = knees.ceil().clamp(1.0, MAX_SUBSTEPS);
+        let ds = seg.len / n;
+        let lag = seg.tau > 0.0;
+        // the lagged current at the interval ends and midpoints by its decay factors
+        let decay = if n == 1.0 || !lag {
+            seg.decay
+        } else {
+            (-ds / seg.tau).exp()
+        };
+        let half = decay.sqrt();
+        let after = |i: f64, decay: f64| {
+            if lag {
+                seg.u + (i - seg.u) * decay
+            } else {
+                seg.u
+            }
+        };
+        let force =
+            |z: f64, sigma: f64, i: f64| self.resisting(&[z, 0.0, 0.0], piece.x(sigma), v, i, vf);
+        let (mut z, mut i) = (state[0], after(seg.y0, 1.0));
+        let mut f_a = force(z, 0.0, i);
+        let mut energy = 0.0;
+        for j in 0..n as usize {
+            let sigma = j as f64 * ds;
+            let (i_m, i_b) = (after(i, half), after(i, decay));
+            let z_m = hysteresis.advance(z, 0.5 * v * ds);
+            let z_b = hysteresis.advance(z, v * ds);
+            let f_b = force(z_b, sigma + ds, i_b);
+            energy += ds / 6.0 * (f_a + 4.0 * force(z_m, sigma + 0.5 * ds, i_m) + f_b) * v;
+            (z, i, f_a) = (z_b, i_b, f_b);
+        }
+        state[0] = z;
+        state[2] += energy;
     }
 }
 
@@ -444,9 +541,13 @@ impl MrPhysics for Spencer {
         (self.gamma + self.beta.abs(), self.n)
     }
 
+    fn hysteresis(&self) -> Hysteresis {
+        Hysteresis::new(self.a, self.beta, self.gamma)
+    }
+
     fn advance_piece(&self, state: &mut MrState, piece: &Piece) {
         if self.n == 2.0 {
-            self.advance_exact(state, piece)
+            self.advance_exponential(state, piece)
         } else {
             rk4_piece(self, state, piece)
         }
@@ -454,105 +555,223 @@ impl MrPhysics for Spencer {
 
     fn substep_rate(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
         if self.n == 2.0 {
-            self.internal_rate(i_max) / INTERNAL_STEP_PER_RATE
+            // at most two accepted sub-steps per sub-step length, whatever the parameters
+            2.0 / SPENCER_SUBSTEP
         } else {
             self.stiffness(s, x, v, i_max) / STEP_PER_STIFFNESS
         }
     }
 
-    fn too_stiff(&self, rate: f64, n: f64) -> String {
-        if self.n != 2.0 {
-            return hysteresis_too_stiff(self, rate, n);
+    fn inverse(&self, s: &MrState, x: f64, v: f64, target: f64, i_max: f64) -> Option<(f64, bool)> {
+        // R(I) = S·(c1·N/D + k1·x) with N = α·z + c0·v + k0·(x − y) = n0 + n1·I,
+        // D = c0 + c1 = d0 + d1·I > 0, c1 = c1a + c1i·I, so R(I) − target = S·q(I)/D(I)
+        // with the quadratic q(I) = c1·N − w·D, w = target/S − k1·x: its signs at 0 and
+        // i_max decide reach without a division, and one root lies between them if they
+        // differ.
+        // S > 0 (finite by the checks): a zero scale leaves the force without a current
+        if self.force_scale <= 0.0 {
+            return None;
         }
-        format!(
-            "parameters 'alpha_a' + 'alpha_i'*i_max and 'k0' over 'c0_a' + 'c1_a': the internal \
-             displacement relaxes at up to {:.3e} 1/s and would need {n:.0} sub-steps per \
-             {DESIGN_STEP} s step, at most {MAX_SUBSTEPS} are taken; use alpha_a + alpha_i*i_max \
-             about {:.2}x smaller (or c0_a + c1_a larger)",
-            rate * INTERNAL_STEP_PER_RATE,
-            n / (MAX_SUBSTEPS - 2.0)
-        )
+        let w = target / self.force_scale - self.k1 * x;
+        let u = x - s[1];
+        let n0 = self.alpha_a * s[0] + self.c0_a * v + self.k0 * u;
+        let n1 = self.alpha_i * s[0] + self.c0_i * v;
+        let (d0, d1) = (self.c0_a + self.c1_a, self.c0_i + self.c1_i);
+        let a2 = self.c1_i * n1;
+        let a1 = self.c1_a * n1 + self.c1_i * n0 - w * d1;
+        let a0 = self.c1_a * n0 - w * d0;
+        let (q0, q1) = (a0, (a2 * i_max + a1) * i_max + a0);
+        if q0 * q1 > 0.0 || q0 == q1 {
+            // out of reach (or insensitive to current): the end closer to the demand
+            let f0 = self.force_scale * q0.abs() / d0;
+            let f1 = self.force_scale * q1.abs() / (d0 + d1 * i_max);
+            let (i, f) = if f0 <= f1 { (0.0, f0) } else { (i_max, f1) };
+            return Some((i, f > force_tolerance(target)));
+        }
+        let inside = |i: f64| i.is_finite() && (-1e-9 * i_max..=i_max * (1.0 + 1e-9)).contains(&i);
+        let root = if a2 == 0.0 {
+            -a0 / a1
+        } else {
+            // the root of the pair without cancellation, and its partner a0/q
+            let q = -0.5 * (a1 + (a1 * a1 - 4.0 * a2 * a0).max(0.0).sqrt().copysign(a1));
+            let r1 = q / a2;
+            if inside(r1) {
+                r1
+            } else {
+                a0 / q
+            }
+        };
+        // at the root the force misses the demand by rounding only (~1e-12 of it, the
+        // tolerance is 1 % + 1 N): realized
+        inside(root).then(|| (root.clamp(0.0, i_max), false))
     }
 }
 
-/// Sub-steps per unit of `rate × step` of the internal displacement (the exact-hysteresis
-/// route of Spencer's model): RK4 at `λ·Δ ≤ 1` is well inside its stability region (2.78)
-/// and keeps the cycle energies within 0.1 % of a fine-step solution.
-const INTERNAL_STEP_PER_RATE: f64 = 1.0;
+/// Longest sub-step of the exponential integration of Spencer's internal displacement
+/// (n = 2): what the accuracy of the knee asks, not its stiffness.
+const SPENCER_SUBSTEP: f64 = DESIGN_STEP;
+/// Local error allowed in one sub-step of the internal displacement `u`, in widths of the
+/// hysteresis knee `1/k` (`k = √(A(β+γ))`): `k·|δu|` bounds the error of `z` relative to
+/// its limit. A sub-step whose estimate exceeds it is taken again as two halves.
+const SPENCER_TOLERANCE: f64 = 1e-3;
+
+/// `(φ1, φ2, φ3)(x) = ((eˣ − 1)/x, (eˣ − 1 − x)/x², (eˣ − 1 − x − x²/2)/x³)`, the
+/// weights of the exponential integrator. Near 0 the differences cancel: there the series
+/// `φ3 = Σ xʲ/(j+3)!` to j = 7 (for |x| < 0.05 the rest is below 1e-15 of φ3, and φ1, the
+/// weight that matters, takes φ3's error times x² < 2.5e-3) and the recurrence
+/// `φk = 1/k! + x·φ(k+1)`, which also spares the `exp_m1` on a saturated knee. The series
+/// is summed in Estrin's order (three levels of independent products instead of a chain
+/// of eight: it is on the critical path of every sub-step).
+#[inline]
+fn phi(x: f64) -> (f64, f64, f64) {
+    if x.abs() < 0.05 {
+        const C: [f64; 8] = [
+            1.0 / 6.0,
+            1.0 / 24.0,
+            1.0 / 120.0,
+            1.0 / 720.0,
+            1.0 / 5040.0,
+            1.0 / 40320.0,
+            1.0 / 362880.0,
+            1.0 / 3628800.0,
+        ];
+        let x2 = x * x;
+        let p01 = C[0] + C[1] * x;
+        let p23 = C[2] + C[3] * x;
+        let p45 = C[4] + C[5] * x;
+        let p67 = C[6] + C[7] * x;
+        let p3 = (p01 + p23 * x2) + (p45 + p67 * x2) * (x2 * x2);
+        let p2 = 0.5 + x * p3;
+        (1.0 + x * p2, p2, p3)
+    } else {
+        let inv = 1.0 / x;
+        let p1 = x.exp_m1() * inv;
+        let p2 = (p1 - 1.0) * inv;
+        (p1, p2, (p2 - 0.5) * inv)
+    }
+}
 
 impl Spencer {
-    fn hysteresis(&self) -> Hysteresis {
-        Hysteresis::new(self.a, self.beta, self.gamma)
-    }
-
-    /// Upper bound of the rate `|∂u̇/∂u| = (α·dz/du + k0)/(c0 + c1)` at which the internal
-    /// displacement `u = x − y` relaxes, for currents up to `i_hi` (c0, c1 grow with `I`).
-    fn internal_rate(&self, i_hi: f64) -> f64 {
-        let (alpha, _, _) = self.coefficients(i_hi);
-        let slope = Hysteresis::max_slope(self.a, self.beta, self.gamma);
-        (alpha * slope + self.k0) / (self.c0_a + self.c1_a)
-    }
-
-    /// Exact hysteresis (n = 2), RK4 on the slow rest. With `u = x − y` (the stroke of the
-    /// Bouc–Wen element, `u̇ = ẋ − ẏ`), `z` is the closed-form function [`Hysteresis`] of the
-    /// stroke of `u` from the start of each sub-step, and
-    /// `(c0 + c1)·ẏ = α·z(u) + c0·v + k0·u` is integrated by RK4 together with the absorbed
-    /// power. The hysteresis then adds no stiffness: what is left relaxes at
-    /// [`Self::internal_rate`] (≈ 140 1/s at 0 A, 1 700 1/s at 2 A), whatever γ, β and the
-    /// velocity, so a 1 ms step takes 1 or 2 sub-steps instead of ~37.
-    fn advance_exact(&self, state: &mut MrState, piece: &Piece) {
-        let hysteresis = self.hysteresis();
-        let (seg, v) = (piece.seg, piece.v);
-        // the lagged current moves monotonically from y0 towards u on the piece
-        let rate = self.internal_rate(seg.u.max(seg.y0)) / INTERNAL_STEP_PER_RATE;
-        let n = (rate * seg.len).ceil().clamp(1.0, MAX_SUBSTEPS);
+    /// Exact hysteresis (n = 2) and an exponential integrator for the internal
+    /// displacement. With `u = x − y` (the stroke of the Bouc–Wen element), `z` is the
+    /// closed-form function [`Hysteresis`] of the stroke of `u` from the start of each
+    /// sub-step, and what is left is the scalar equation
+    ///
+    /// `u̇ = g(t, u) = (c1·v − α·z(u) − k0·u)/(c0 + c1)`,
+    ///
+    /// stiff where `dz/du` is large (`∂g/∂u` down to −(α·A + k0)/(c0 + c1) ≈ −1 700 1/s at
+    /// 2 A, ~37 sub-steps of the old RK4 in time, 2 of RK4 in `u`) and nearly constant on a
+    /// saturated knee. Each sub-step is one step of the exponential Rosenbrock method
+    /// exprb32 (Hochbruck, Ostermann, Schweitzer 2009; third order, exact for linear `g`):
+    /// the linear part is `∂g/∂u` at the start, the time dependence (the lagged current
+    /// moves α, c0, c1) enters through `∂g/∂t`, so stability never limits the sub-step. Its
+    /// embedded second-order solution gives the local error; a sub-step whose error passes
+    /// [`SPENCER_TOLERANCE`] (a sharp knee crossed fast, a fast current change) is taken
+    /// again as two halves. The absorbed energy follows from the stroke itself:
+    /// `∫F·v = S·v·(c1a·Δy + c1i·∫i·ẏ + k1·∫x)` with `∫i·ẏ = v·∫i − ∫i·du`, exact for a
+    /// constant current (`∫i·du` by the trapezoid otherwise, a term ~2 % of the force).
+    fn advance_exponential(&self, state: &mut MrState, piece: &Piece) {
+        let hysteresis = piece.hysteresis;
+        let seg = &piece.seg;
+        let n = (seg.len / SPENCER_SUBSTEP).ceil().clamp(1.0, MAX_SUBSTEPS);
         let ds = seg.len / n;
-        // the lagged current i = u + (y0 − u)·e^(−σ/τ) at the RK4 nodes, the exponential
-        // advanced by its half-sub-step factor (one exp per piece instead of three per
-        // sub-step)
-        let half = if seg.tau > 0.0 {
-            (-0.5 * ds / seg.tau).exp()
+        let lag = seg.tau > 0.0;
+        // the lagged current i = u + (y0 − u)·e^(−σ/τ) at the sub-step ends
+        let decay = if n == 1.0 || !lag {
+            seg.decay
+        } else {
+            (-ds / seg.tau).exp()
+        };
+        let after = |i: f64, decay: f64| {
+            if lag {
+                seg.u + (i - seg.u) * decay
+            } else {
+                seg.u
+            }
+        };
+        let mut i_a = after(seg.y0, 1.0);
+        for j in 0..n as usize {
+            let sigma = j as f64 * ds;
+            let i_b = after(i_a, decay);
+            let (next, error) =
+                self.exponential_substep(&hysteresis, state, piece, sigma, ds, (i_a, i_b), decay);
+            if error <= SPENCER_TOLERANCE {
+                *state = next;
+            } else {
+                let half = decay.sqrt();
+                let i_m = after(i_a, half);
+                let h = 0.5 * ds;
+                let (mid, _) =
+                    self.exponential_substep(&hysteresis, state, piece, sigma, h, (i_a, i_m), half);
+                let (end, _) = self.exponential_substep(
+                    &hysteresis,
+                    &mid,
+                    piece,
+                    sigma + h,
+                    h,
+                    (i_m, i_b),
+                    half,
+                );
+                *state = end;
+            }
+            i_a = i_b;
+        }
+    }
+
+    /// One exprb32 sub-step of `ds` from `s0 + sigma` (currents `i_a`, `i_b` at its ends,
+    /// lag decay `decay` over it): the state after it and its local error in knee widths.
+    #[allow(clippy::too_many_arguments)]
+    #[inline]
+    fn exponential_substep(
+        &self,
+        hysteresis: &Hysteresis,
+        s: &MrState,
+        piece: &Piece,
+        sigma: f64,
+        ds: f64,
+        (i_a, i_b): (f64, f64),
+        decay: f64,
+    ) -> (MrState, f64) {
+        let (seg, v) = (&piece.seg, piece.v);
+        let (x_a, x_b) = (piece.x(sigma), piece.x(sigma + ds));
+        let (z, y) = (s[0], s[1]);
+        let u_a = x_a - y;
+        let (alpha_a, c0_a, c1_a) = self.coefficients(i_a);
+        let (alpha_b, c0_b, c1_b) = self.coefficients(i_b);
+        // both reciprocals depend on the currents only: off the chain through the state
+        let (inv_a, inv_b) = (1.0 / (c0_a + c1_a), 1.0 / (c0_b + c1_b));
+        let g = (c1_a * v - alpha_a * z - self.k0 * u_a) * inv_a;
+        // ∂g/∂t = ∂g/∂i · di/dt, di/dt = (u − i)/τ on the lag
+        let di = if seg.tau > 0.0 {
+            (seg.u - i_a) / seg.tau
         } else {
             0.0
         };
-        let mut decay = 1.0;
-        let current = |decay: f64| seg.u + (seg.y0 - seg.u) * decay;
-        // ẏ = α'·z + c0v' + k0'·u at one current, primes divided by c0 + c1 (the divisions
-        // stay off the chain of dependent RK4 stages)
-        let node = |i: f64| {
-            let (alpha, c0, c1) = self.coefficients(i);
-            let inv = 1.0 / (c0 + c1);
-            (alpha * inv, c0 * v * inv, self.k0 * inv, c1)
+        let g_t = (self.c1_i * v - self.alpha_i * z - (self.c0_i + self.c1_i) * g) * inv_a * di;
+        // ∂g/∂u on the branch the stroke takes
+        let jac = -(alpha_a * hysteresis.slope(z, g + 0.5 * ds * g_t) + self.k0) * inv_a;
+        let (p1, p2, p3) = phi(ds * jac);
+        // second order (exponential Rosenbrock–Euler with the time derivative) ...
+        let du2 = ds * (p1 * g + ds * p2 * g_t);
+        let z2 = hysteresis.advance(z, du2);
+        let g2 = (c1_b * v - alpha_b * z2 - self.k0 * (u_a + du2)) * inv_b;
+        // ... and the third-order correction from the defect of the linearization
+        let correction = 2.0 * ds * p3 * (g2 - g - jac * du2 - ds * g_t);
+        let du = du2 + correction;
+        let y_b = x_b - (u_a + du);
+        let i_integral = if seg.tau > 0.0 {
+            seg.u * ds + (i_a - seg.u) * seg.tau * (1.0 - decay)
+        } else {
+            seg.u * ds
         };
-        let mut start = node(current(if seg.tau > 0.0 { 1.0 } else { 0.0 }));
-        let (mut mid, mut end) = (start, start);
-        for j in 0..n as usize {
-            let s_j = j as f64 * ds;
-            let (z_j, y_j) = (state[0], state[1]);
-            let u_j = piece.x(s_j) - y_j;
-            // (ẏ, absorbed power) at `s_j + sigma` at a node, internal displacement `y`
-            let rates = |sigma: f64, (alpha, c0v, k0, c1): (f64, f64, f64, f64), y: f64| {
-                let x = piece.x(sigma);
-                let u = x - y;
-                let z = hysteresis.advance(z_j, u - u_j);
-                let ydot = alpha * z + c0v + k0 * u;
-                (ydot, self.force_scale * (c1 * ydot + self.k1 * x) * v)
-            };
-            if seg.tau > 0.0 {
-                mid = node(current(decay * half));
-                decay *= half * half;
-                end = node(current(decay));
-            }
-            let (y1, p1) = rates(s_j, start, y_j);
-            let (y2, p2) = rates(s_j + 0.5 * ds, mid, y_j + 0.5 * ds * y1);
-            let (y3, p3) = rates(s_j + 0.5 * ds, mid, y_j + 0.5 * ds * y2);
-            let (y4, p4) = rates(s_j + ds, end, y_j + ds * y3);
-            let y = y_j + ds / 6.0 * (y1 + 2.0 * y2 + 2.0 * y3 + y4);
-            state[1] = y;
-            state[2] += ds / 6.0 * (p1 + 2.0 * p2 + 2.0 * p3 + p4);
-            state[0] = hysteresis.advance(z_j, piece.x(s_j + ds) - y - u_j);
-            start = end;
-        }
+        let i_ydot = v * i_integral - 0.5 * (i_a + i_b) * du;
+        let energy = self.force_scale
+            * v
+            * (self.c1_a * (y_b - y) + self.c1_i * i_ydot + self.k1 * ds * 0.5 * (x_a + x_b));
+        (
+            [hysteresis.advance(z, du), y_b, s[2] + energy],
+            hysteresis.knee_rate() * correction.abs(),
+        )
     }
 }
 
@@ -587,6 +806,19 @@ pub struct Mr<P> {
     state: MrState,
     time: f64,
     actuator: Actuator,
+    /// The last command of the inverse model and what it was computed from (inputs,
+    /// `i_max`, `fail_safe`; the state is that of this step: cleared whenever it moves).
+    /// `update_outputs` then `do_step` at the same inputs ask it once. Not part of an FMU
+    /// state: a restored one recomputes it.
+    #[serde(skip)]
+    command_cache: Option<([u64; 4], bool, (f64, bool))>,
+    /// [`MrPhysics::velocity_factor`] of the `v_rel` with these bits (the truck study's
+    /// shear thinning is a `powf` and an `exp`, asked for three times per step).
+    #[serde(skip)]
+    vf_cache: Option<(u64, f64)>,
+    /// [`MrPhysics::hysteresis`] of the parameters initialized with.
+    #[serde(skip)]
+    hysteresis: Option<Hysteresis>,
 }
 
 /// The Bouc–Wen MR damper of the truck study.
@@ -616,23 +848,63 @@ impl<P: MrPhysics> Default for Mr<P> {
             state: [0.0; 3],
             time: 0.0,
             actuator: Actuator::default(),
+            command_cache: None,
+            vf_cache: None,
+            hysteresis: None,
         }
     }
 }
 
 impl<P: MrPhysics> Mr<P> {
-    /// Resisting force now for current `i`.
-    fn resisting_now(&self, i: f64) -> f64 {
-        let vf = self.p.velocity_factor(self.v_rel);
-        self.p
-            .resisting(&self.state, self.deflection, self.v_rel, i, vf)
+    /// [`MrPhysics::velocity_factor`] of the present `v_rel`, computed once per value.
+    fn velocity_factor(&mut self) -> f64 {
+        let key = self.v_rel.to_bits();
+        match self.vf_cache {
+            Some((k, vf)) if k == key => vf,
+            _ => {
+                let vf = self.p.velocity_factor(self.v_rel);
+                self.vf_cache = Some((key, vf));
+                vf
+            }
+        }
     }
 
     /// Inverse model: the current in `[0, I_max]` whose force is closest to the demand,
     /// and whether the demand is out of reach.
     pub fn command(&self) -> (f64, bool) {
+        self.command_with(self.p.velocity_factor(self.v_rel))
+    }
+
+    /// [`Self::command`], remembered for the inputs and state it was computed from.
+    fn cached_command(&mut self) -> (f64, bool) {
+        let key = [
+            self.v_rel.to_bits(),
+            self.deflection.to_bits(),
+            self.force_demand.to_bits(),
+            self.i_max.to_bits(),
+        ];
+        if let Some((k, fail_safe, command)) = self.command_cache {
+            if k == key && fail_safe == self.fail_safe {
+                return command;
+            }
+        }
+        let vf = self.velocity_factor();
+        let command = self.command_with(vf);
+        self.command_cache = Some((key, self.fail_safe, command));
+        command
+    }
+
+    /// [`Self::command`] with the velocity factor given.
+    fn command_with(&self, vf: f64) -> (f64, bool) {
         let target = -self.force_demand; // resisting force wanted
-        let vf = self.p.velocity_factor(self.v_rel);
+        if !self.fail_safe {
+            let inverse =
+                self.p
+                    .inverse(&self.state, self.deflection, self.v_rel, target, self.i_max);
+            if let Some(command) = inverse {
+                return command;
+            }
+        }
         let f = |i: f64| {
             self.p
                 .resisting(&self.state, self.deflection, self.v_rel, i, vf)
@@ -684,7 +956,10 @@ impl<P: MrPhysics> Mr<P> {
     fn refresh_outputs(&mut self, command: f64) {
         self.current_command = command;
         self.current = self.actuator.output_now(self.time, command);
-        self.force = -self.resisting_now(self.current);
+        let vf = self.velocity_factor();
+        self.force = -self
+            .p
+            .resisting(&self.state, self.deflection, self.v_rel, self.current, vf);
         self.power = -self.force * self.v_rel;
         self.z = self.state[0];
     }
@@ -693,15 +968,20 @@ impl<P: MrPhysics> Mr<P> {
     /// example and the cycle tests drive the damper at fixed currents with this.
     pub fn step_with_command(&mut self, t: f64, h: f64, command: f64) {
         let command = command.clamp(0.0, self.i_max);
+        self.command_cache = None; // the state moves
         self.actuator.record(t, command);
         let mut actuator = std::mem::take(&mut self.actuator);
         let (v, x0) = (self.v_rel, self.deflection);
-        let vf = self.p.velocity_factor(v);
+        let vf = self.velocity_factor();
+        let hysteresis = match self.hysteresis {
+            Some(h) => h,
+            None => *self.hysteresis.insert(self.p.hysteresis()),
+        };
         let mut state = self.state;
         state[2] = 0.0;
         let p = &self.p;
         let i_max = self.i_max;
-        actuator.advance(t, h, |seg: &Segment| {
+        actuator.advance_pieces(t, h, |seg: &Segment| {
             let piece = Piece {
                 seg: *seg,
                 t,
@@ -709,6 +989,7 @@ impl<P: MrPhysics> Mr<P> {
                 v,
                 vf,
                 i_max,
+                hysteresis,
             };
             p.advance_piece(&mut state, &piece);
         });
@@ -750,6 +1031,7 @@ impl<P: MrPhysics> Mr<P> {
     }
 
     fn start(&mut self, start_time: f64) -> Result<(), String> {
+        (self.command_cache, self.vf_cache, self.hysteresis) = (None, None, None);
         self.p.check()?;
         finite("i_max", self.i_max)?;
         if self.i_max < 0.0 {
@@ -773,13 +1055,13 @@ impl<P: MrPhysics> Mr<P> {
     }
 
     fn update(&mut self, _: bool) {
-        let (command, unrealized) = self.command();
+        let (command, unrealized) = self.cached_command();
         self.demand_unrealized = unrealized;
         self.refresh_outputs(command);
     }
 
     fn step(&mut self, t: f64, h: f64) {
-        let (command, unrealized) = self.command();
+        let (command, unrealized) = self.cached_command();
         if unrealized {
             self.unrealized_count = self.unrealized_count.saturating_add(1);
         }
@@ -1309,6 +1591,9 @@ mod tests {
     struct Rk4Spencer(Spencer);
 
     impl MrPhysics for Rk4Spencer {
+        fn hysteresis(&self) -> Hysteresis {
+            self.0.hysteresis()
+        }
         const DEFAULT_TAU: f64 = Spencer::DEFAULT_TAU;
         fn check(&self) -> Result<(), String> {
             self.0.check()
@@ -1426,6 +1711,115 @@ mod tests {
         let x = |t: f64| 0.022 * (2.0 * PI * t).sin();
         for (current, energy_before) in before {
             let mut d = MRDamperSpencer {
+                tau: 0.0,
+                ..Default::default()
+            };
+            d.initialize(0.0).unwrap();
+            let (_, energies) = drive_split(&mut d, 3, 1e-3, 1, &x, &|_| current);
+            let change = energies[2] / energy_before - 1.0;
+            eprintln!("{current} A: {:.6} J ({change:+.2e})", energies[2]);
+            assert!(change.abs() < 5e-3, "{current} A: {} J", energies[2]);
+        }
+    }
+
+    /// The truck study's Bouc–Wen model integrated by RK4 in time (the route of every
+    /// n != 2, and of n = 2 before the closed form): the reference for the exact route.
+    #[derive(Debug, Clone, Default, Serialize, Deserialize)]
+    struct Rk4BoucWen(BoucWen);
+
+    impl MrPhysics for Rk4BoucWen {
+        fn hysteresis(&self) -> Hysteresis {
+            self.0.hysteresis()
+        }
+        const DEFAULT_TAU: f64 = BoucWen::DEFAULT_TAU;
+        fn check(&self) -> Result<(), String> {
+            self.0.check()
+        }
+        fn velocity_factor(&self, v: f64) -> f64 {
+            self.0.velocity_factor(v)
+        }
+        fn resisting(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> f64 {
+            self.0.resisting(s, x, v, i, vf)
+        }
+        fn rates(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> MrState {
+            self.0.rates(s, x, v, i, vf)
+        }
+        fn stiffness(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
+            self.0.stiffness(s, x, v, i_max)
+        }
+        fn hysteresis_rate(&self) -> (f64, f64) {
+            self.0.hysteresis_rate()
+        }
+    }
+
+    /// Issue 14: the closed-form route of the truck study's model against RK4 on 10 µs
+    /// steps along the same stroke: z to rounding, forces within 1e-4 of the peak, cycle
+    /// energies within 1e-4, with the lag and a delay moving the current inside the steps,
+    /// at 1 ms and 5 ms steps.
+    #[test]
+    fn bouc_wen_exact_hysteresis_matches_a_fine_step_reference() {
+        let x = |t: f64| 0.022 * (2.0 * PI * t).sin() + 0.004 * (2.0 * PI * 7.0 * t).sin();
+        let current = |t: f64| {
+            if (t / 0.037) as i64 % 2 == 0 {
+                2.0
+            } else {
+                0.0
+            }
+        };
+        for h in [1e-3, 5e-3] {
+            let mut exact = MRDamper {
+                delay: 3e-3,
+                ..Default::default()
+            };
+            exact.initialize(0.0).unwrap();
+            let mut fine = Mr::<Rk4BoucWen> {
+                delay: 3e-3,
+                ..Default::default()
+            };
+            fine.start(0.0).unwrap();
+            let (a, ea) = drive_split(&mut exact, 2, h, 1, &x, &current);
+            let split = (h / 1e-5).round() as usize;
+            let (b, eb) = drive_split(&mut fine, 2, h, split, &x, &current);
+            let peak = b.iter().map(|f| f.0.abs()).fold(0.0, f64::max);
+            let z_limit = exact.p.hysteresis().limit();
+            let (mut force_error, mut z_error) = (0.0f64, 0.0f64);
+            for (p, q) in a.iter().zip(&b) {
+                force_error = force_error.max((p.0 - q.0).abs() / peak);
+                z_error = z_error.max((p.1 - q.1).abs() / z_limit);
+            }
+            let energy_error = ea
+                .iter()
+                .zip(&eb)
+                .map(|(p, q)| (p - q).abs() / q)
+                .fold(0.0, f64::max);
+            eprintln!(
+                "h {h}: force {force_error:.2e} of peak {peak:.0} N, z {z_error:.2e} of z_limit, \
+                 energy {energy_error:.2e} ({ea:?} vs {eb:?} J)"
+            );
+            assert!(z_error < 1e-6, "h {h}: z {z_error:e}");
+            assert!(force_error < 1e-4, "h {h}: force {force_error:e}");
+            assert!(energy_error < 1e-4, "h {h}: energy {energy_error:e}");
+        }
+    }
+
+    /// Third-cycle energies [J] of the truck study's model at 0, 0.5, 1, 2 A on the 22 mm,
+    /// 1 Hz stroke with the RK4 route (`examples/loops.rs` of fd5fde3, printed to 1e-6 J).
+    const BOUC_WEN_ENERGIES_BEFORE: [(f64, f64); 4] = [
+        (0.0, 52.191884),
+        (0.5, 142.215541),
+        (1.0, 232.239198),
+        (2.0, 412.286511),
+    ];
+
+    /// Issue 14: the closed-form route keeps the truck study's cycle energies of the 22 mm,
+    /// 1 Hz stroke (third cycle, no lag) within 0.5 % of what RK4 with stiffness-sized
+    /// sub-steps gave before it (measured on the code before the change).
+    #[test]
+    fn bouc_wen_cycle_energies_within_half_a_percent_of_the_rk4_integration() {
+        let before = BOUC_WEN_ENERGIES_BEFORE;
+        let x = |t: f64| 0.022 * (2.0 * PI * t).sin();
+        for (current, energy_before) in before {
+            let mut d = MRDamper {
                 tau: 0.0,
                 ..Default::default()
             };
@@ -1716,12 +2110,19 @@ mod tests {
         let e = d.initialize(0.0).unwrap_err();
         println!("{e}");
         assert!(e.contains("'gamma'"), "{e}");
-        // An internal displacement too fast for the bound is refused, naming alpha.
+        // An internal displacement relaxing 10^5 x faster (alpha 1e9, ~1e10 1/s: refused by
+        // the RK4-in-u route of issue 14): the exponential integrator is exact on the linear
+        // part that makes it fast, so the same sub-steps follow it, finite and bounded.
         let mut d = MRDamperSpencer::default();
         (d.p.alpha_a, d.p.alpha_i) = (1e9, 1e9);
-        let e = d.initialize(0.0).unwrap_err();
-        println!("{e}");
-        assert!(e.contains("'alpha_a'"), "{e}");
+        d.initialize(0.0).unwrap();
+        d.v_rel = crate::V_REL_MAX;
+        d.force_demand = -1e6;
+        for k in 0..20 {
+            d.check_step(1e-3).unwrap();
+            d.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+            assert!(d.force.is_finite() && d.z.abs() <= d.p.hysteresis().limit());
+        }
         // MRDamper n = 1e300 is refused.
         let mut m = MRDamper::default();
         m.p.n = 1e300;
