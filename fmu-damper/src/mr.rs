@@ -361,7 +361,7 @@ impl BoucWen {
         let hysteresis = piece.hysteresis;
         let (seg, v, vf) = (&piece.seg, piece.v, piece.vf);
         let knees = hysteresis.knee_rate() * (v * seg.len).abs() / KNEE_PER_INTERVAL;
-        let n = knees.ceil().clamp(1.0, MAX_SUBSTEPS);
+        let n = intervals(knees);
         let ds = seg.len / n;
         let lag = seg.tau > 0.0;
         // the lagged current at the interval ends and midpoints by its decay factors
@@ -673,7 +673,7 @@ impl Spencer {
     fn advance_exponential(&self, state: &mut MrState, piece: &Piece) {
         let hysteresis = piece.hysteresis;
         let seg = &piece.seg;
-        let n = (seg.len / SPENCER_SUBSTEP).ceil().clamp(1.0, MAX_SUBSTEPS);
+        let n = intervals(seg.len * (1.0 / SPENCER_SUBSTEP));
         let ds = seg.len / n;
         let lag = seg.tau > 0.0;
         // the lagged current i = u + (y0 − u)·e^(−σ/τ) at the sub-step ends
@@ -772,6 +772,20 @@ impl Spencer {
             [hysteresis.advance(z, du), y_b, s[2] + energy],
             hysteresis.knee_rate() * correction.abs(),
         )
+    }
+}
+
+/// `⌈x⌉` in `[1, MAX_SUBSTEPS]` for a count of intervals of at most a nominal length,
+/// `x` = length / nominal, allowing the nominal length to be exceeded by 1e-9: a piece
+/// `(t + h) − t` is `h` only to the rounding of `t`, and a 1 ms step a few units in the last
+/// place long must not take two sub-steps of 0.5 ms. Without the `ceil` call for the common
+/// `x ≤ 1` (the baseline x86-64 target has no rounding instruction: it is a libm call).
+#[inline]
+fn intervals(x: f64) -> f64 {
+    if x <= 1.0 + 1e-9 {
+        1.0
+    } else {
+        (x * (1.0 - 1e-9)).ceil().clamp(1.0, MAX_SUBSTEPS)
     }
 }
 
