@@ -405,7 +405,10 @@ impl<L: Law> Controller<L> {
     fn sample_index_now(&self) -> u64 {
         let r = (self.time - self.t0) / self.sample_period;
         // Tolerance: FMPy accumulates float steps, libcosim rounds to nanoseconds.
-        (r + 1e-9 * r.abs().max(1.0)).floor().max(0.0) as u64
+        // The float-to-integer cast truncates and saturates (negative and NaN to 0): for
+        // these values it is `floor().max(0.0)`, without the libm `floor` call (the
+        // baseline x86-64 target has no rounding instruction), twice per step.
+        (r + 1e-9 * r.abs().max(1.0)) as u64
     }
 
     /// Measured sensors of sample `k`: true inputs plus the deterministic noise. The noise
