@@ -564,29 +564,35 @@ impl MrPhysics for Spencer {
 
     fn inverse(&self, s: &MrState, x: f64, v: f64, target: f64, i_max: f64) -> Option<(f64, bool)> {
         // R(I) = S·(c1·N/D + k1·x) with N = α·z + c0·v + k0·(x − y) = n0 + n1·I,
-        // D = c0 + c1 = d0 + d1·I > 0, c1 = c1a + c1i·I, so R(I) − target = S·q(I)/D(I)
-        // with the quadratic q(I) = c1·N − w·D, w = target/S − k1·x: its signs at 0 and
-        // i_max decide reach without a division, and one root lies between them if they
-        // differ.
+        // D = c0 + c1 = d0 + d1·I > 0, c1 = c1a + c1i·I, so R(I) − target = q(I)/D(I) with
+        // the quadratic q(I) = S·c1·N − W·D, W = target − S·k1·x: its signs at 0 and i_max
+        // decide reach, and which end is closer and whether it is within tolerance compare
+        // |q| with multiples of D, all without a division; one root lies between the ends
+        // if the signs differ.
         // S > 0 (finite by the checks): a zero scale leaves the force without a current
         if self.force_scale <= 0.0 {
             return None;
         }
-        let w = target / self.force_scale - self.k1 * x;
+        let scale = self.force_scale;
+        let w = target - scale * self.k1 * x;
         let u = x - s[1];
-        let n0 = self.alpha_a * s[0] + self.c0_a * v + self.k0 * u;
-        let n1 = self.alpha_i * s[0] + self.c0_i * v;
+        let n0 = scale * (self.alpha_a * s[0] + self.c0_a * v + self.k0 * u);
+        let n1 = scale * (self.alpha_i * s[0] + self.c0_i * v);
         let (d0, d1) = (self.c0_a + self.c1_a, self.c0_i + self.c1_i);
         let a2 = self.c1_i * n1;
         let a1 = self.c1_a * n1 + self.c1_i * n0 - w * d1;
         let a0 = self.c1_a * n0 - w * d0;
         let (q0, q1) = (a0, (a2 * i_max + a1) * i_max + a0);
         if q0 * q1 > 0.0 || q0 == q1 {
-            // out of reach (or insensitive to current): the end closer to the demand
-            let f0 = self.force_scale * q0.abs() / d0;
-            let f1 = self.force_scale * q1.abs() / (d0 + d1 * i_max);
-            let (i, f) = if f0 <= f1 { (0.0, f0) } else { (i_max, f1) };
-            return Some((i, f > force_tolerance(target)));
+            // out of reach (or insensitive to current): the end closer to the demand,
+            // |q0|/d0 <= |q1|/d1' multiplied through by both (positive) denominators
+            let d_max = d0 + d1 * i_max;
+            let (i, q, d) = if q0.abs() * d_max <= q1.abs() * d0 {
+                (0.0, q0, d0)
+            } else {
+                (i_max, q1, d_max)
+            };
+            return Some((i, q.abs() > force_tolerance(target) * d));
         }
         let inside = |i: f64| i.is_finite() && (-1e-9 * i_max..=i_max * (1.0 + 1e-9)).contains(&i);
         let root = if a2 == 0.0 {
@@ -1949,6 +1955,70 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// Issue 14: Spencer's closed-form inverse model against the generic search (regula
+    /// falsi over the force, what it replaced) in random states: the same reach flag and
+    /// end where out of reach, the same force to the search's tolerance where reachable.
+    #[test]
+    fn spencer_closed_form_inverse_agrees_with_the_search() {
+        let mut rng = Rng(140);
+        let z_limit = Spencer::default().hysteresis().limit();
+        let (mut reachable, mut out_of_reach, mut worst) = (0, 0, 0.0f64);
+        for _ in 0..20_000 {
+            let exact = MRDamperSpencer {
+                state: [
+                    rng.uniform(-z_limit, z_limit),
+                    rng.uniform(-0.02, 0.02),
+                    0.0,
+                ],
+                deflection: rng.uniform(-0.05, 0.05),
+                v_rel: rng.uniform(-1.0, 1.0) * rng.uniform(0.0, 1.0).powi(3),
+                force_demand: rng.uniform(-8000.0, 8000.0),
+                i_max: rng.uniform(0.5, 3.0),
+                ..Default::default()
+            };
+            let search = Mr::<Rk4Spencer> {
+                state: exact.state,
+                deflection: exact.deflection,
+                v_rel: exact.v_rel,
+                force_demand: exact.force_demand,
+                i_max: exact.i_max,
+                ..Default::default()
+            };
+            let ((i, unrealized), (j, flagged)) = (exact.command(), search.command());
+            assert_eq!(unrealized, flagged, "{i} vs {j}");
+            let force = |i: f64| {
+                exact
+                    .p
+                    .resisting(&exact.state, exact.deflection, exact.v_rel, i, 1.0)
+            };
+            if unrealized {
+                assert_eq!(i, j);
+                out_of_reach += 1;
+            } else {
+                let tol = 2e-3 * force_tolerance(exact.force_demand);
+                assert!((force(i) - force(j)).abs() <= tol, "{i} vs {j}");
+                // a root inside is exact to rounding; an end may be realized within tolerance
+                let miss =
+                    (force(i) + exact.force_demand).abs() / force_tolerance(exact.force_demand);
+                if i > 0.0 && i < exact.i_max {
+                    worst = worst.max(miss);
+                    reachable += 1;
+                } else {
+                    assert!(miss <= 1.0, "{miss}");
+                }
+            }
+        }
+        eprintln!(
+            "{reachable} inside, {out_of_reach} out of reach; worst miss inside {worst:e} of the tolerance"
+        );
+        // rounding only: the tolerance is 1 % of the demand + 1 N
+        assert!(worst < 1e-6, "{worst:e}");
+        assert!(
+            reachable > 1000 && out_of_reach > 1000,
+            "{reachable} {out_of_reach}"
+        );
     }
 
     #[test]
