@@ -8,6 +8,10 @@
 //! `fmi2DoStep` beside the same calls of the `PassiveController` (the least a controller
 //! FMU costs through the ABI), timed in interleaved rounds of the same run; the Fuzzy
 //! law's absolute target (issue 14) is 150 ns.
+//!
+//! Inputs: 1 000 sensor vectors are computed once into a table before anything is timed,
+//! and every timed loop (plain Rust, C ABI, figure and bound alike) cycles through it, so
+//! no libm `sin`/`cos` of the harness is counted in a figure or hides in the bound.
 
 use fmi_cs::{Describe, Model};
 use fmi_cs_testing::{built_library, cost_beside_bound, vr, Instance, Library};
