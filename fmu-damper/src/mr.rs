@@ -136,6 +136,12 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
         hysteresis_too_stiff(self, rate, n)
     }
 
+    /// Sub-steps [`Self::advance_piece`] adds to a piece of up to `h` for a lag of time
+    /// constant `tau` (an estimate from above).
+    fn lag_substeps(&self, _tau: f64, _h: f64) -> f64 {
+        0.0
+    }
+
     /// The inverse model in closed form: the current in `[0, i_max]` whose resisting force
     /// is closest to `target`, and whether `target` is out of reach (`None`: the generic
     /// search of [`Mr::command`]).
@@ -562,6 +568,16 @@ impl MrPhysics for Spencer {
         }
     }
 
+    fn lag_substeps(&self, tau: f64, h: f64) -> f64 {
+        // the transient of a lag faster than the piece: LAG_TRANSIENT sub-steps, each of
+        // which may be halved
+        if self.n == 2.0 && tau > 0.0 && LAG_TRANSIENT * tau < h {
+            2.0 * LAG_TRANSIENT
+        } else {
+            0.0
+        }
+    }
+
     fn inverse(&self, s: &MrState, x: f64, v: f64, target: f64, i_max: f64) -> Option<(f64, bool)> {
         // R(I) = S·(c1·N/D + k1·x) with N = α·z + c0·v + k0·(x − y) = n0 + n1·I,
         // D = c0 + c1 = d0 + d1·I > 0, c1 = c1a + c1i·I, so R(I) − target = q(I)/D(I) with
@@ -616,6 +632,9 @@ impl MrPhysics for Spencer {
 /// Longest sub-step of the exponential integration of Spencer's internal displacement
 /// (n = 2): what the accuracy of the knee asks, not its stiffness.
 const SPENCER_SUBSTEP: f64 = DESIGN_STEP;
+/// Time constants of a fast lag's transient taken on sub-steps of one time constant
+/// (what is left of the current's change after it: e^-6 = 0.25 %).
+const LAG_TRANSIENT: f64 = 6.0;
 /// Local error allowed in one sub-step of the internal displacement `u`, in widths of the
 /// hysteresis knee `1/k` (`k = √(A(β+γ))`): `k·|δu|` bounds the error of `z` relative to
 /// its limit. A sub-step whose estimate exceeds it is taken again as two halves.
@@ -677,16 +696,59 @@ impl Spencer {
     /// `∫F·v = S·v·(c1a·Δy + c1i·∫i·ẏ + k1·∫x)` with `∫i·ẏ = v·∫i − ∫i·du`, exact for a
     /// constant current (`∫i·du` by the trapezoid otherwise, a term ~2 % of the force).
     fn advance_exponential(&self, state: &mut MrState, piece: &Piece) {
-        let hysteresis = piece.hysteresis;
         let seg = &piece.seg;
-        let n = intervals(seg.len * (1.0 / SPENCER_SUBSTEP));
-        let ds = seg.len / n;
         let lag = seg.tau > 0.0;
-        // the lagged current i = u + (y0 − u)·e^(−σ/τ) at the sub-step ends
-        let decay = if n == 1.0 || !lag {
-            seg.decay
+        // A lag faster than the piece whose current still moves: its transient (the first
+        // LAG_TRANSIENT time constants) on sub-steps of one time constant, where the
+        // linearization in time holds, and the settled rest as usual. With the published
+        // lag (5.26 ms) and 1 ms steps this is the whole piece at once.
+        let transient = if lag && seg.y0 != seg.u {
+            (LAG_TRANSIENT * seg.tau).min(seg.len)
         } else {
-            (-ds / seg.tau).exp()
+            0.0
+        };
+        let i_0 = if lag { seg.y0 } else { seg.u };
+        if transient > 0.0 && transient < seg.len {
+            let n = intervals(transient / seg.tau);
+            let i_1 = self.advance_span(state, piece, (0.0, transient), n, i_0, None);
+            let rest = seg.len - transient;
+            let n = intervals(rest * (1.0 / SPENCER_SUBSTEP));
+            self.advance_span(state, piece, (transient, rest), n, i_1, None);
+        } else {
+            // all transient (sub-steps of at most one time constant) or none
+            let per_substep = seg.len * (1.0 / SPENCER_SUBSTEP);
+            let n = if transient > 0.0 {
+                intervals(per_substep.max(seg.len / seg.tau))
+            } else {
+                intervals(per_substep)
+            };
+            // one sub-step over the whole piece: its decay is the actuator's
+            let decay = (n == 1.0).then_some(seg.decay);
+            self.advance_span(state, piece, (0.0, seg.len), n, i_0, decay);
+        }
+    }
+
+    /// `n` equal sub-steps over `(start, length)` of the piece from the current `i_0`
+    /// (`decay`: the lag's decay over the whole span if known); returns the current at its
+    /// end.
+    fn advance_span(
+        &self,
+        state: &mut MrState,
+        piece: &Piece,
+        (start, length): (f64, f64),
+        n: f64,
+        i_0: f64,
+        decay: Option<f64>,
+    ) -> f64 {
+        let hysteresis = &piece.hysteresis;
+        let seg = &piece.seg;
+        let ds = length / n;
+        let lag = seg.tau > 0.0;
+        // the lagged current i = u + (i_0 − u)·e^(−σ/τ) at the sub-step ends
+        let decay = match decay {
+            Some(decay) => decay,
+            None if lag => (-ds / seg.tau).exp(),
+            None => 0.0,
         };
         let after = |i: f64, decay: f64| {
             if lag {
@@ -695,12 +757,12 @@ impl Spencer {
                 seg.u
             }
         };
-        let mut i_a = after(seg.y0, 1.0);
+        let mut i_a = i_0;
         for j in 0..n as usize {
-            let sigma = j as f64 * ds;
+            let sigma = start + j as f64 * ds;
             let i_b = after(i_a, decay);
             let (next, error) =
-                self.exponential_substep(&hysteresis, state, piece, sigma, ds, (i_a, i_b), decay);
+                self.exponential_substep(hysteresis, state, piece, sigma, ds, (i_a, i_b), decay);
             if error <= SPENCER_TOLERANCE {
                 *state = next;
             } else {
@@ -708,9 +770,9 @@ impl Spencer {
                 let i_m = after(i_a, half);
                 let h = 0.5 * ds;
                 let (mid, _) =
-                    self.exponential_substep(&hysteresis, state, piece, sigma, h, (i_a, i_m), half);
+                    self.exponential_substep(hysteresis, state, piece, sigma, h, (i_a, i_m), half);
                 let (end, _) = self.exponential_substep(
-                    &hysteresis,
+                    hysteresis,
                     &mid,
                     piece,
                     sigma + h,
@@ -722,6 +784,7 @@ impl Spencer {
             }
             i_a = i_b;
         }
+        i_a
     }
 
     /// One exprb32 sub-step of `ds` from `s0 + sigma` (currents `i_a`, `i_b` at its ends,
@@ -1026,12 +1089,13 @@ impl<P: MrPhysics> Mr<P> {
 
     /// Sub-steps a step of `h` takes from the present state and inputs (an estimate from
     /// above: the rate at the start of the step, plus one per piece boundary the actuator
-    /// may add).
+    /// may add, plus what the integration adds per piece for a lag faster than the step,
+    /// for the two pieces of a step).
     fn substeps(&self, h: f64) -> f64 {
         let rate = self
             .p
             .substep_rate(&self.state, self.deflection, self.v_rel, self.i_max);
-        (rate * h).ceil() + 2.0
+        (rate * h).ceil() + 2.0 + 2.0 * self.p.lag_substeps(self.tau, h)
     }
 
     /// Bounded work: a step the hysteresis cannot be followed through within
@@ -1682,14 +1746,22 @@ mod tests {
                 0.0
             }
         };
-        for h in [1e-3, 5e-3] {
+        // the published lag (5.26 ms), and one much faster than the step (0.1 ms)
+        for (h, tau) in [
+            (1e-3, Spencer::DEFAULT_TAU),
+            (5e-3, Spencer::DEFAULT_TAU),
+            (1e-3, 1e-4),
+            (5e-3, 1e-4),
+        ] {
             let mut exact = MRDamperSpencer {
                 delay: 3e-3,
+                tau,
                 ..Default::default()
             };
             exact.initialize(0.0).unwrap();
             let mut fine = Mr::<Rk4Spencer> {
                 delay: 3e-3,
+                tau,
                 ..Default::default()
             };
             fine.start(0.0).unwrap();
