@@ -341,6 +341,15 @@ impl MrPhysics for BoucWen {
         }
     }
 
+    fn lag_substeps(&self, tau: f64, h: f64) -> f64 {
+        // the transient of a lag faster than the piece: LAG_TRANSIENT intervals
+        if self.n == 2.0 && tau > 0.0 && LAG_TRANSIENT * tau < h {
+            LAG_TRANSIENT
+        } else {
+            0.0
+        }
+    }
+
     fn substep_rate(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
         if self.n == 2.0 {
             // the knee rate √(A(β+γ)) of Hysteresis, without building one per step
@@ -364,17 +373,58 @@ impl BoucWen {
     /// (one interval per 1 ms step below 0.38 m/s with the published parameters, where RK4
     /// took two sub-steps of four stages each).
     fn advance_exact(&self, state: &mut MrState, piece: &Piece) {
-        let hysteresis = piece.hysteresis;
+        let seg = &piece.seg;
+        let lag = seg.tau > 0.0;
+        let knees_per_second = piece.hysteresis.knee_rate() * piece.v.abs() / KNEE_PER_INTERVAL;
+        // a lag faster than the piece whose current still moves: its transient (the first
+        // LAG_TRANSIENT time constants) on intervals of at most one time constant, where
+        // Simpson's rule follows the exponential, and the settled rest as usual
+        let transient = if lag && seg.y0 != seg.u {
+            (LAG_TRANSIENT * seg.tau).min(seg.len)
+        } else {
+            0.0
+        };
+        let i_0 = if lag { seg.y0 } else { seg.u };
+        if transient > 0.0 && transient < seg.len {
+            let n = intervals((knees_per_second * transient).max(transient / seg.tau));
+            let i_1 = self.quadrature_span(state, piece, (0.0, transient), n, i_0, None);
+            let rest = seg.len - transient;
+            let n = intervals(knees_per_second * rest);
+            self.quadrature_span(state, piece, (transient, rest), n, i_1, None);
+        } else {
+            let knees = knees_per_second * seg.len;
+            let n = if transient > 0.0 {
+                intervals(knees.max(seg.len / seg.tau))
+            } else {
+                intervals(knees)
+            };
+            // one interval over the whole piece: its decay is the actuator's
+            let decay = (n == 1.0).then_some(seg.decay);
+            self.quadrature_span(state, piece, (0.0, seg.len), n, i_0, decay);
+        }
+    }
+
+    /// `z` in closed form and Simpson's rule for the energy on `n` equal intervals over
+    /// `(start, length)` of the piece from the current `i_0` (`decay`: the lag's decay over
+    /// the whole span if known); returns the current at its end.
+    fn quadrature_span(
+        &self,
+        state: &mut MrState,
+        piece: &Piece,
+        (start, length): (f64, f64),
+        n: f64,
+        i_0: f64,
+        decay: Option<f64>,
+    ) -> f64 {
+        let hysteresis = &piece.hysteresis;
         let (seg, v, vf) = (&piece.seg, piece.v, piece.vf);
-        let knees = hysteresis.knee_rate() * (v * seg.len).abs() / KNEE_PER_INTERVAL;
-        let n = intervals(knees);
-        let ds = seg.len / n;
+        let ds = length / n;
         let lag = seg.tau > 0.0;
         // the lagged current at the interval ends and midpoints by its decay factors
-        let decay = if n == 1.0 || !lag {
-            seg.decay
-        } else {
-            (-ds / seg.tau).exp()
+        let decay = match decay {
+            Some(decay) => decay,
+            None if lag => (-ds / seg.tau).exp(),
+            None => 0.0,
         };
         let half = decay.sqrt();
         let after = |i: f64, decay: f64| {
@@ -386,11 +436,11 @@ impl BoucWen {
         };
         let force =
             |z: f64, sigma: f64, i: f64| self.resisting(&[z, 0.0, 0.0], piece.x(sigma), v, i, vf);
-        let (mut z, mut i) = (state[0], after(seg.y0, 1.0));
-        let mut f_a = force(z, 0.0, i);
+        let (mut z, mut i) = (state[0], i_0);
+        let mut f_a = force(z, start, i);
         let mut energy = 0.0;
         for j in 0..n as usize {
-            let sigma = j as f64 * ds;
+            let sigma = start + j as f64 * ds;
             let (i_m, i_b) = (after(i, half), after(i, decay));
             let z_m = hysteresis.advance(z, 0.5 * v * ds);
             let z_b = hysteresis.advance(z, v * ds);
@@ -400,6 +450,7 @@ impl BoucWen {
         }
         state[0] = z;
         state[2] += energy;
+        i
     }
 }
 
@@ -1858,14 +1909,22 @@ mod tests {
                 0.0
             }
         };
-        for h in [1e-3, 5e-3] {
+        // the study's lag (11 ms), and one much faster than the step (0.1 ms)
+        for (h, tau) in [
+            (1e-3, BoucWen::DEFAULT_TAU),
+            (5e-3, BoucWen::DEFAULT_TAU),
+            (1e-3, 1e-4),
+            (5e-3, 1e-4),
+        ] {
             let mut exact = MRDamper {
                 delay: 3e-3,
+                tau,
                 ..Default::default()
             };
             exact.initialize(0.0).unwrap();
             let mut fine = Mr::<Rk4BoucWen> {
                 delay: 3e-3,
+                tau,
                 ..Default::default()
             };
             fine.start(0.0).unwrap();
