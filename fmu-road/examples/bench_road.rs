@@ -162,15 +162,8 @@ fn c_abi() {
     let lib = unsafe { Library::load(&built_library("fmu_road")) };
     let guid = fmi_cs::model_description::guid::<Road>();
     let outputs = vec![vr::<Road>("z_road"), vr::<Road>("dz_road")];
-    println!();
-    println!("| Road profile | harmonics | ns per 1 ms step (C ABI, 2 outputs) | rotation bound [ns] | ratio |");
-    println!("|---|---|---|---|---|");
-    for (profile, n) in [
-        ("iso8608", 400),
-        ("wong", 400),
-        ("noise", 400),
-        ("iso8608", 1000),
-    ] {
+    // An initialized Road of this profile, number of harmonics and offset [m].
+    let road = |profile: &str, n: i32, offset: f64| {
         let inst = Instance::new(&lib, &guid);
         assert_eq!(
             inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile(profile)]),
@@ -180,11 +173,15 @@ fn c_abi() {
             inst.set_integers(&[vr::<Road>("random.harmonics")], &[n]),
             0
         );
+        assert_eq!(inst.set_reals(&[vr::<Road>("offset")], &[offset]), 0);
         inst.initialize();
-        let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
+        inst
+    };
+    // One table row: `step` (one exchange) beside the rotation bound of `n` harmonics.
+    fn row(label: &str, n: i32, step: impl FnMut()) {
         let mut bound = RotationBound::new(n as usize);
         let (figure, bound) = cost_beside_bound(
-            || ex.step(),
+            step,
             || {
                 bound.step();
             },
@@ -192,69 +189,39 @@ fn c_abi() {
             5,
         );
         println!(
-            "| {profile} | {n} | {figure:.0} | {bound:.0} | {:.2} |",
+            "| {label} | {n} | {figure:.0} | {bound:.0} | {:.2} |",
             figure / bound
         );
     }
+    println!();
+    println!("| Road profile | harmonics | ns per 1 ms step (C ABI, 2 outputs) | rotation bound [ns] | ratio |");
+    println!("|---|---|---|---|---|");
+    for (profile, n) in [
+        ("iso8608", 400),
+        ("wong", 400),
+        ("noise", 400),
+        ("iso8608", 1000),
+    ] {
+        let inst = road(profile, n, 0.0);
+        let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
+        row(profile, n, || ex.step());
+    }
     // Variable steps (1 ms and 1.1 ms alternating) fall back to the direct sum: the cost
     // of every step before the recurrence.
-    let inst = Instance::new(&lib, &guid);
-    assert_eq!(
-        inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile("iso8608")]),
-        0
-    );
-    inst.initialize();
+    let inst = road("iso8608", 400, 0.0);
     let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
-    let mut bound = RotationBound::new(400);
     let mut k = 0u64;
-    let (figure, bound) = cost_beside_bound(
-        || {
-            k += 1;
-            ex.h = if k.is_multiple_of(2) { 1e-3 } else { 1.1e-3 };
-            ex.step()
-        },
-        || {
-            bound.step();
-        },
-        20_000,
-        5,
-    );
-    println!(
-        "| iso8608, variable step (direct sum) | 400 | {figure:.0} | {bound:.0} | {:.2} |",
-        figure / bound
-    );
+    row("iso8608, variable step (direct sum)", 400, || {
+        k += 1;
+        ex.h = if k.is_multiple_of(2) { 1e-3 } else { 1.1e-3 };
+        ex.step()
+    });
     // A wheel still on the flat lead-in (x < 0: a rear axle at the start of a run, here
     // 1 km behind the start): the road holds its start value.
-    let inst = Instance::new(&lib, &guid);
-    assert_eq!(
-        inst.set_integers(&[vr::<Road>("profile")], &[fmu_road::profile("iso8608")]),
-        0
-    );
-    assert_eq!(inst.set_reals(&[vr::<Road>("offset")], &[1000.0]), 0);
-    inst.initialize();
+    let inst = road("iso8608", 400, 1000.0);
     let mut ex = Exchange::new(&inst, vec![], outputs.clone(), |_, _| 0.0, 1e-3);
-    let mut bound = RotationBound::new(400);
-    let (figure, bound) = cost_beside_bound(
-        || ex.step(),
-        || {
-            bound.step();
-        },
-        20_000,
-        5,
-    );
-    println!(
-        "| iso8608, wheel on the lead-in (x < 0) | 400 | {figure:.0} | {bound:.0} | {:.2} |",
-        figure / bound
-    );
-    let inst = Instance::new(&lib, &guid);
-    assert_eq!(
-        inst.set_integers(
-            &[vr::<Road>("profile")],
-            &[fmu_road::profile("double_bump")]
-        ),
-        0
-    );
-    inst.initialize();
+    row("iso8608, wheel on the lead-in (x < 0)", 400, || ex.step());
+    let inst = road("double_bump", 400, 0.0);
     let ns = fmi_cs_testing::c_abi_step_cost(&inst, &outputs, 1e-3, 100_000);
     println!("| double_bump | - | {ns:.0} | - | - |");
 }
