@@ -1783,13 +1783,16 @@ mod tests {
         (out, energies)
     }
 
-    /// The exact-hysteresis route against RK4 on 10 µs steps (λ·Δ ≤ 0.13 on the knee) along
-    /// the same stroke: forces within 0.2 % of the peak, cycle energies within 0.1 %, with
-    /// the lag and a delay moving the current inside the steps, at 1 ms and 5 ms steps.
-    #[test]
-    fn spencer_exact_hysteresis_matches_a_fine_step_reference() {
+    /// `exact` (one call per step `h`) against `fine` (RK4 in 10 µs calls) along one stroke
+    /// with a 0 <-> 2 A square-wave command: the largest force error as a fraction of the
+    /// peak, z error as a fraction of `z_limit`, relative cycle-energy error.
+    fn errors_against_fine_reference<E: MrPhysics, F: MrPhysics>(
+        exact: &mut Mr<E>,
+        fine: &mut Mr<F>,
+        h: f64,
+        z_limit: f64,
+    ) -> (f64, f64, f64) {
         let x = |t: f64| 0.022 * (2.0 * PI * t).sin() + 0.004 * (2.0 * PI * 7.0 * t).sin();
-        // square-wave command 0 <-> 2 A, through the 5.26 ms lag and a 3 ms delay
         let current = |t: f64| {
             if (t / 0.037) as i64 % 2 == 0 {
                 2.0
@@ -1797,6 +1800,32 @@ mod tests {
                 0.0
             }
         };
+        let (a, ea) = drive_split(exact, 2, h, 1, &x, &current);
+        let split = (h / 1e-5).round() as usize;
+        let (b, eb) = drive_split(fine, 2, h, split, &x, &current);
+        let peak = b.iter().map(|f| f.0.abs()).fold(0.0, f64::max);
+        let (mut force_error, mut z_error) = (0.0f64, 0.0f64);
+        for (p, q) in a.iter().zip(&b) {
+            force_error = force_error.max((p.0 - q.0).abs() / peak);
+            z_error = z_error.max((p.1 - q.1).abs() / z_limit);
+        }
+        let energy_error = ea
+            .iter()
+            .zip(&eb)
+            .map(|(p, q)| (p - q).abs() / q)
+            .fold(0.0, f64::max);
+        eprintln!(
+            "h {h}: force {force_error:.2e} of peak {peak:.0} N, z {z_error:.2e} of z_limit, \
+             energy {energy_error:.2e} ({ea:?} vs {eb:?} J)"
+        );
+        (force_error, z_error, energy_error)
+    }
+
+    /// The exact-hysteresis route against RK4 on 10 µs steps (λ·Δ ≤ 0.13 on the knee) along
+    /// the same stroke: forces within 0.2 % of the peak, cycle energies within 0.1 %, with
+    /// the lag and a delay moving the current inside the steps, at 1 ms and 5 ms steps.
+    #[test]
+    fn spencer_exact_hysteresis_matches_a_fine_step_reference() {
         // the published lag (5.26 ms), and one much faster than the step (0.1 ms)
         for (h, tau) in [
             (1e-3, Spencer::DEFAULT_TAU),
@@ -1816,25 +1845,9 @@ mod tests {
                 ..Default::default()
             };
             fine.start(0.0).unwrap();
-            let (a, ea) = drive_split(&mut exact, 2, h, 1, &x, &current);
-            let split = (h / 1e-5).round() as usize;
-            let (b, eb) = drive_split(&mut fine, 2, h, split, &x, &current);
-            let peak = b.iter().map(|f| f.0.abs()).fold(0.0, f64::max);
             let z_limit = Hysteresis::new(301.0, 3.63e6, 3.63e6).limit();
-            let (mut force_error, mut z_error) = (0.0f64, 0.0f64);
-            for (p, q) in a.iter().zip(&b) {
-                force_error = force_error.max((p.0 - q.0).abs() / peak);
-                z_error = z_error.max((p.1 - q.1).abs() / z_limit);
-            }
-            let energy_error = ea
-                .iter()
-                .zip(&eb)
-                .map(|(p, q)| (p - q).abs() / q)
-                .fold(0.0, f64::max);
-            eprintln!(
-                "h {h}: force {force_error:.2e} of peak {peak:.0} N, z {z_error:.2e} of z_limit, \
-                 energy {energy_error:.2e} ({ea:?} vs {eb:?} J)"
-            );
+            let (force_error, _, energy_error) =
+                errors_against_fine_reference(&mut exact, &mut fine, h, z_limit);
             assert!(force_error < 2e-3, "h {h}: force {force_error:e}");
             assert!(energy_error < 1e-3, "h {h}: energy {energy_error:e}");
         }
@@ -1901,14 +1914,6 @@ mod tests {
     /// at 1 ms and 5 ms steps.
     #[test]
     fn bouc_wen_exact_hysteresis_matches_a_fine_step_reference() {
-        let x = |t: f64| 0.022 * (2.0 * PI * t).sin() + 0.004 * (2.0 * PI * 7.0 * t).sin();
-        let current = |t: f64| {
-            if (t / 0.037) as i64 % 2 == 0 {
-                2.0
-            } else {
-                0.0
-            }
-        };
         // the study's lag (11 ms), and one much faster than the step (0.1 ms)
         for (h, tau) in [
             (1e-3, BoucWen::DEFAULT_TAU),
@@ -1928,25 +1933,9 @@ mod tests {
                 ..Default::default()
             };
             fine.start(0.0).unwrap();
-            let (a, ea) = drive_split(&mut exact, 2, h, 1, &x, &current);
-            let split = (h / 1e-5).round() as usize;
-            let (b, eb) = drive_split(&mut fine, 2, h, split, &x, &current);
-            let peak = b.iter().map(|f| f.0.abs()).fold(0.0, f64::max);
             let z_limit = exact.p.hysteresis().limit();
-            let (mut force_error, mut z_error) = (0.0f64, 0.0f64);
-            for (p, q) in a.iter().zip(&b) {
-                force_error = force_error.max((p.0 - q.0).abs() / peak);
-                z_error = z_error.max((p.1 - q.1).abs() / z_limit);
-            }
-            let energy_error = ea
-                .iter()
-                .zip(&eb)
-                .map(|(p, q)| (p - q).abs() / q)
-                .fold(0.0, f64::max);
-            eprintln!(
-                "h {h}: force {force_error:.2e} of peak {peak:.0} N, z {z_error:.2e} of z_limit, \
-                 energy {energy_error:.2e} ({ea:?} vs {eb:?} J)"
-            );
+            let (force_error, z_error, energy_error) =
+                errors_against_fine_reference(&mut exact, &mut fine, h, z_limit);
             assert!(z_error < 1e-6, "h {h}: z {z_error:e}");
             assert!(force_error < 1e-4, "h {h}: force {force_error:e}");
             assert!(energy_error < 1e-4, "h {h}: energy {energy_error:e}");
