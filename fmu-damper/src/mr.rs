@@ -1720,16 +1720,17 @@ mod tests {
         }
     }
 
-    /// Spencer's model integrated by RK4 in time (the route of every n != 2, and of n = 2
-    /// before the exact hysteresis): the reference for the exact route.
+    /// A model integrated by RK4 in time (the route of every n != 2, and of n = 2 before
+    /// the closed forms): the reference for the exact routes. Everything but the route is
+    /// the model's own.
     #[derive(Debug, Clone, Default, Serialize, Deserialize)]
-    struct Rk4Spencer(Spencer);
+    struct Rk4<P>(P);
 
-    impl MrPhysics for Rk4Spencer {
+    impl<P: MrPhysics> MrPhysics for Rk4<P> {
         fn hysteresis(&self) -> Hysteresis {
             self.0.hysteresis()
         }
-        const DEFAULT_TAU: f64 = Spencer::DEFAULT_TAU;
+        const DEFAULT_TAU: f64 = P::DEFAULT_TAU;
         fn check(&self) -> Result<(), String> {
             self.0.check()
         }
@@ -1839,7 +1840,7 @@ mod tests {
                 ..Default::default()
             };
             exact.initialize(0.0).unwrap();
-            let mut fine = Mr::<Rk4Spencer> {
+            let mut fine = Mr::<Rk4<Spencer>> {
                 delay: 3e-3,
                 tau,
                 ..Default::default()
@@ -1878,36 +1879,6 @@ mod tests {
         }
     }
 
-    /// The truck study's Bouc–Wen model integrated by RK4 in time (the route of every
-    /// n != 2, and of n = 2 before the closed form): the reference for the exact route.
-    #[derive(Debug, Clone, Default, Serialize, Deserialize)]
-    struct Rk4BoucWen(BoucWen);
-
-    impl MrPhysics for Rk4BoucWen {
-        fn hysteresis(&self) -> Hysteresis {
-            self.0.hysteresis()
-        }
-        const DEFAULT_TAU: f64 = BoucWen::DEFAULT_TAU;
-        fn check(&self) -> Result<(), String> {
-            self.0.check()
-        }
-        fn velocity_factor(&self, v: f64) -> f64 {
-            self.0.velocity_factor(v)
-        }
-        fn resisting(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> f64 {
-            self.0.resisting(s, x, v, i, vf)
-        }
-        fn rates(&self, s: &MrState, x: f64, v: f64, i: f64, vf: f64) -> MrState {
-            self.0.rates(s, x, v, i, vf)
-        }
-        fn stiffness(&self, s: &MrState, x: f64, v: f64, i_max: f64) -> f64 {
-            self.0.stiffness(s, x, v, i_max)
-        }
-        fn hysteresis_rate(&self) -> (f64, f64) {
-            self.0.hysteresis_rate()
-        }
-    }
-
     /// Issue 14: the closed-form route of the truck study's model against RK4 on 10 µs
     /// steps along the same stroke: z to rounding, forces within 1e-4 of the peak, cycle
     /// energies within 1e-4, with the lag and a delay moving the current inside the steps,
@@ -1927,7 +1898,7 @@ mod tests {
                 ..Default::default()
             };
             exact.initialize(0.0).unwrap();
-            let mut fine = Mr::<Rk4BoucWen> {
+            let mut fine = Mr::<Rk4<BoucWen>> {
                 delay: 3e-3,
                 tau,
                 ..Default::default()
@@ -2098,7 +2069,7 @@ mod tests {
                 i_max: rng.uniform(0.5, 3.0),
                 ..Default::default()
             };
-            let search = Mr::<Rk4Spencer> {
+            let search = Mr::<Rk4<Spencer>> {
                 state: exact.state,
                 deflection: exact.deflection,
                 v_rel: exact.v_rel,
