@@ -56,3 +56,22 @@ def test_accumulating_clock_gives_the_same_metrics(module, name):
     print(f"{name}: worst relative metric difference {worst[0]:.1e} ({worst[1]})")
     for k in m_exact:
         assert m_acc[k] == pytest.approx(m_exact[k], rel=RTOL, abs=1e-12), k
+
+
+def test_a_refused_step_stops_the_run_with_fmpys_exception(tmp_path):
+    """The runner calls fmi2DoStep straight (master._Stepper, not FMPy's method); a step the
+    FMU refuses (a communication point that is not the instance's time) still raises FMPy's
+    FMICallException naming the function, as FMPy's own call does."""
+    from fmpy.fmi1 import FMICallException
+
+    system = next(iter(importlib.import_module("cosim.systems.quarter_car").systems(DIST).values()))
+    component = system.components[0]
+    slave = master._Slave(component, runs.fmus(DIST)[component.fmu], tmp_path)
+    slave.instantiate(0.0, 1.0)
+    try:
+        stepper = master._Stepper(slave)
+        stepper.step(0.0, 1e-3)
+        with pytest.raises(FMICallException, match="fmi2DoStep failed with status 3"):
+            stepper.step(0.5, 1e-3)
+    finally:
+        slave.free()

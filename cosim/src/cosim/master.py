@@ -24,6 +24,7 @@ import time
 
 import fmpy
 import numpy as np
+from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave
 from fmpy.fmi3 import FMU3Slave
 
@@ -123,30 +124,52 @@ def set_parameter(fmu, variable, value, where=""):
         fmu.setBoolean(vr, [value])
 
 
+def _c_function(fmu, name):
+    """The C function `name` of an FMPy slave, with the argument types FMPy declared for it.
+
+    The per-step calls (get, set, doStep) go to it straight: FMPy's method adds a Python call,
+    a dictionary lookup and its logger test to each, which in a system of eight FMUs was
+    most of the master's time. The status is checked at each call site as FMPy checks it
+    (anything above a warning raises FMPy's FMICallException)."""
+    function = getattr(fmu.dll, name)
+    if not function.argtypes:
+        raise RuntimeError(f"{name}: FMPy did not declare its argument types")
+    return function
+
+
+def _failed(function, status):
+    return FMICallException(function=function, status=status)
+
+
 class _RealBlock:
-    """Preallocated ctypes buffers for one get or set of several Reals on one slave."""
+    """Preallocated ctypes buffers for one get or set of several Reals on one slave, and a
+    numpy view of the same memory (so values move in and out without a Python loop)."""
 
     def __init__(self, slave, names):
         self.slave = slave
         self.n = len(names)
         self.vrs = (ctypes.c_uint * self.n)(*[slave.vr(n) for n in names])
         self.values = (ctypes.c_double * self.n)()
+        self.array = np.ctypeslib.as_array(self.values)
         fmu = slave.fmu
         # FMI 3.0's calls take nValues after the array (one value per scalar variable).
-        extra = (self.n,) if slave.fmi3 else ()
-        args = (fmu.component, self.vrs, self.n, self.values) + extra
-        getter, setter = (fmu.fmi3GetFloat64, fmu.fmi3SetFloat64) if slave.fmi3 else (fmu.fmi2GetReal, fmu.fmi2SetReal)
-        self._get = lambda: getter(*args)
-        self._set = lambda: setter(*args)
+        extra = (ctypes.c_size_t(self.n),) if slave.fmi3 else ()
+        self.args = (ctypes.c_void_p(fmu.component), self.vrs, ctypes.c_size_t(self.n), self.values) + extra
+        get, put = ("fmi3GetFloat64", "fmi3SetFloat64") if slave.fmi3 else ("fmi2GetReal", "fmi2SetReal")
+        self.get_name, self.set_name = get, put
+        self.get_call, self.set_call = _c_function(fmu, get), _c_function(fmu, put)
 
     def get(self):
-        self._get()
-        return self.values
+        status = self.get_call(*self.args)
+        if status > 1:
+            raise _failed(self.get_name, status)
+        return self.array
 
     def set(self, values):
-        for i, x in enumerate(values):
-            self.values[i] = x
-        self._set()
+        self.array[:] = values
+        status = self.set_call(*self.args)
+        if status > 1:
+            raise _failed(self.set_name, status)
 
 
 class _DiscreteBlock:
@@ -157,24 +180,57 @@ class _DiscreteBlock:
         self.n = len(names)
         self.vrs = (ctypes.c_uint * self.n)(*[slave.vr(n) for n in names])
         fmu = slave.fmu
+        component = ctypes.c_void_p(fmu.component)
         if slave.fmi3:
             # fmi3Boolean is a C bool (one byte), Int32 a C int, Enumerations are Int64.
-            ctype, call = {
-                "Int32": (ctypes.c_int32, fmu.fmi3GetInt32),
-                "Enumeration": (ctypes.c_int64, fmu.fmi3GetInt64),
-                "Boolean": (ctypes.c_bool, fmu.fmi3GetBoolean),
+            ctype, name = {
+                "Int32": (ctypes.c_int32, "fmi3GetInt32"),
+                "Enumeration": (ctypes.c_int64, "fmi3GetInt64"),
+                "Boolean": (ctypes.c_bool, "fmi3GetBoolean"),
             }[kind]
             self.values = (ctype * self.n)()
-            self.args = (fmu.component, self.vrs, self.n, self.values, self.n)
+            self.args = (component, self.vrs, ctypes.c_size_t(self.n), self.values, ctypes.c_size_t(self.n))
         else:
-            call = fmu.fmi2GetInteger if kind in ("Integer", "Enumeration") else fmu.fmi2GetBoolean
+            name = "fmi2GetInteger" if kind in ("Integer", "Enumeration") else "fmi2GetBoolean"
             self.values = (ctypes.c_int * self.n)()
-            self.args = (fmu.component, self.vrs, self.n, self.values)
-        self.call = call
+            self.args = (component, self.vrs, ctypes.c_size_t(self.n), self.values)
+        self.array = np.ctypeslib.as_array(self.values)
+        self.name = name
+        self.call = _c_function(fmu, name)
 
     def get(self):
-        self.call(*self.args)
-        return self.values
+        status = self.call(*self.args)
+        if status > 1:
+            raise _failed(self.name, status)
+        return self.array
+
+
+class _Stepper:
+    """fmiXDoStep of one slave, called straight (see `_c_function`)."""
+
+    def __init__(self, slave):
+        fmu = slave.fmu
+        self.component = ctypes.c_void_p(fmu.component)
+        if slave.fmi3:
+            self.name = "fmi3DoStep"
+            # The outputs FMPy's FMU3Slave.doStep passes by reference (and this master, like
+            # it, does not act on: no Event Mode).
+            self.tail = (
+                True,
+                ctypes.byref(ctypes.c_bool()),
+                ctypes.byref(ctypes.c_bool()),
+                ctypes.byref(ctypes.c_bool()),
+                ctypes.byref(ctypes.c_double()),
+            )
+        else:
+            self.name = "fmi2DoStep"
+            self.tail = (1,)  # noSetFMUStatePriorToCurrentPoint = fmi2True, as FMPy's default
+        self.call = _c_function(fmu, self.name)
+
+    def step(self, t, h):
+        status = self.call(self.component, t, h, *self.tail)
+        if status > 1:
+            raise _failed(self.name, status)
 
 
 def _read_blocks(slave, names):
@@ -283,7 +339,9 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
         for name in order:
             conns = [c for c in system.connections if c.end_element == name]
             if conns:
-                writes[name] = (_RealBlock(slaves[name], [c.end_connector for c in conns]), [signals.index(c.start) for c in conns])
+                sources = np.array([signals.index(c.start) for c in conns], dtype=np.intp)
+                writes[name] = (_RealBlock(slaves[name], [c.end_connector for c in conns]), sources)
+        reads = {name: [(block, np.array(indices, dtype=np.intp)) for block, indices in blocks] for name, blocks in reads.items()}
 
         values = np.zeros(len(signals))
         data = np.zeros((n_steps + 1, len(signals) + 1))
@@ -291,29 +349,37 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
         if schedule not in SCHEDULES:
             raise ValueError(f"schedule {schedule!r} is not one of {SCHEDULES}")
 
-        def read(name):
-            for block, indices in reads.get(name, ()):
-                got = block.get()
-                for k, i in enumerate(indices):
-                    values[i] = got[k]
-
-        def write(name):
-            if name in writes:
-                block, sources = writes[name]
-                block.set([values[i] for i in sources])
+        # One visit of the components, as (its write in the first pass or None, its read blocks), then
+        # the second write pass. Ordered: a component's inputs are set before its
+        # (feedthrough) outputs are read. Jacobi: outputs as they are after the step, inputs
+        # set afterwards. The second pass hands every input this communication point's
+        # values; in the ordered schedule that covers inputs written before their source was
+        # read (the plant's f_damper), which would otherwise lag a step. Its other writes
+        # would set the value the first pass set (every source was read before it), so they
+        # are left out: the FMUs see the same values.
+        position = {name: k for k, name in enumerate(order)}
+        source_of = {sig: sig.split(".", 1)[0] for sig in signals}
+        visits = [(writes.get(name) if schedule == "ordered" else None, reads.get(name, ())) for name in order]
+        rewrites = [
+            writes[name]
+            for name in order
+            if name in writes
+            and (
+                schedule != "ordered"
+                or any(position[source_of[signals[i]]] >= position[name] for i in writes[name][1])
+            )
+        ]
+        steppers = [_Stepper(slaves[name]) for name in order]
 
         def exchange():
-            for name in order:
-                # Ordered: a component's inputs are set before its (feedthrough) outputs are
-                # read. Jacobi: outputs as they are after the step, inputs set afterwards.
-                if schedule == "ordered":
-                    write(name)
-                read(name)
-            # Every input then gets this communication point's values; in the ordered
-            # schedule that covers inputs written before their source was read (the
-            # plant's f_damper), which would otherwise lag a step.
-            for name in order:
-                write(name)
+            for write, blocks in visits:
+                if write is not None:
+                    block, sources = write
+                    block.set(values[sources])
+                for block, indices in blocks:
+                    values[indices] = block.get()
+            for block, sources in rewrites:
+                block.set(values[sources])
 
         t = system.start_time
         exchange()
@@ -324,8 +390,8 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
         # A live counter on a terminal only; in logs the callers print one line per run.
         progress = progress and sys.stderr.isatty()
         def step_all(t, h):
-            for name in order:
-                slaves[name].fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+            for stepper in steppers:
+                stepper.step(t, h)
 
         for k in range(1, n_steps + 1):
             if clock == "exact":
