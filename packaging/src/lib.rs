@@ -75,12 +75,24 @@ pub fn embedded_tokens(models: &[&Described]) -> String {
     lines.concat()
 }
 
-/// `cargo build --release` of the FMU crates, optionally with `describe`, into `target_dir`.
+/// The cargo profile of the `describe` build (also the folder of `target_dir` it writes to).
+/// That build is loaded once, to read descriptions, and never shipped: the release profile
+/// without link-time optimization (Cargo.toml's `release-test`) computes the same
+/// descriptions from the same code and builds in about half the time, which counts in CI.
+pub const DESCRIBE_PROFILE: &str = "release-test";
+
+/// `cargo build` of the FMU crates into `target_dir`: with `describe`, the describe build
+/// (profile [`DESCRIBE_PROFILE`]), else with the release profile.
 pub fn cargo_build(crates: &[&str], describe: bool, target_dir: &Path) -> Result<(), String> {
     let cargo = std::env::var("CARGO").unwrap_or_else(|_| "cargo".into());
     let mut cmd = Command::new(cargo);
+    let profile = if describe {
+        DESCRIBE_PROFILE
+    } else {
+        "release"
+    };
     cmd.current_dir(workspace_root())
-        .args(["build", "--release", "--target-dir"])
+        .args(["build", "--profile", profile, "--target-dir"])
         .arg(target_dir);
     for krate in crates {
         cmd.args(["-p", krate]);

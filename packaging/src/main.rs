@@ -74,7 +74,9 @@ fn describe_all(describe_dir: &Path) -> Result<Vec<(&'static str, Vec<Described>
     FMU_CRATES
         .iter()
         .map(|krate| {
-            let path = describe_dir.join("release").join(library_file_name(krate));
+            let path = describe_dir
+                .join(DESCRIBE_PROFILE)
+                .join(library_file_name(krate));
             Ok((*krate, describe_library(&path)?))
         })
         .collect()
