@@ -20,14 +20,32 @@ chromium_package() {
     DEBIAN_FRONTEND=noninteractive apt-get install -y -q chromium >/dev/null
   fi
 }
-step "Python environment" source scripts/python-env.sh
-step "cross toolchains" bash scripts/cross-toolchains.sh
-step "chromium" chromium_package
+# The installs (Debian packages, the Python packages) mostly download and unpack, the Rust
+# steps below mostly compute: on a fresh machine they run side by side, and packaging waits
+# for the toolchains it needs. Each install writes a log, printed once it has finished.
+mkdir -p target
+installs() {
+  bash scripts/cross-toolchains.sh
+  chromium_package
+}
+installs >target/installs.log 2>&1 &
+installs_pid=$!
+bash scripts/python-env.sh >target/python-env.log 2>&1 &
+python_env_pid=$!
+finished() {  # finished <pid> <log>: wait for a background install, show its log
+  local status=0
+  wait "$1" || status=$?
+  cat "$2"
+  return "$status"
+}
 
 step "cargo fmt" cargo fmt --all --check
 step "cargo clippy" cargo clippy --workspace --all-targets --release -- -D warnings
 # Examples (the benches, cosim_driver) are compiled by clippy above and built where used.
 step "cargo test" cargo test --workspace --profile release-test --lib --bins --tests
+step "cross toolchains and chromium (installed meanwhile)" finished "$installs_pid" target/installs.log
+step "Python environment (installed meanwhile)" finished "$python_env_pid" target/python-env.log
+source scripts/python-env.sh
 # darwin64 (two more std builds, checked only: it cannot run here) is left to release.sh to
 # keep CI well under 20 minutes; every other platform must build.
 step "packaging" env FMU_PLATFORMS=linux64,win64,aarch64-linux \
