@@ -118,6 +118,29 @@ pub struct ElementState {
     p_diss: f64,
 }
 
+/// What a derivative evaluation keeps of each element's state (the `REC` parameter of the
+/// force loops).
+pub mod rec {
+    /// Nothing (the inner RK4 stages).
+    pub const NONE: u8 = 0;
+    /// Only the force and the lift-off flag: all the metrics and the lift-off counter read
+    /// after an inner sub-step (a third of the stores of [`ALL`]).
+    pub const FORCES: u8 = 1;
+    /// Everything (the outputs at the end of a step).
+    pub const ALL: u8 = 2;
+}
+
+/// Keep what `REC` asks for of `s` in `to`.
+#[inline(always)]
+fn record<const REC: u8>(to: &mut ElementState, s: &ElementState) {
+    if REC == rec::ALL {
+        *to = *s;
+    } else if REC == rec::FORCES {
+        to.f = s.f;
+        to.lifted = s.lifted;
+    }
+}
+
 /// The held inputs over one communication step.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Inputs {
@@ -201,12 +224,12 @@ pub trait Layout {
     const N: usize;
     const SHAPES: &'static [Shape];
     /// The element loop: forces on the DOFs `gen`, powers `[road, external, dissipated]`
-    /// and, with `REC`, the state of every element.
+    /// and what `REC` asks for (see [`rec`]) of the state of every element.
     ///
     /// Without `FRICTION` no element is evaluated with friction (the caller knows that
     /// none has any): the loop then calls no `tanh` and keeps its values in registers
     /// (every vector register is clobbered by a call).
-    fn forces<const REC: bool, const FRICTION: bool>(
+    fn forces<const REC: u8, const FRICTION: bool>(
         m: &Mech,
         y: &[f64; NY],
         inp: &Inputs,
@@ -234,7 +257,7 @@ macro_rules! layout {
                 unilateral: $uni,
             }),*];
             #[inline(always)]
-            fn forces<const REC: bool, const FRICTION: bool>(
+            fn forces<const REC: u8, const FRICTION: bool>(
                 m: &$crate::mech::Mech,
                 y: &[f64; $crate::mech::NY],
                 inp: &$crate::mech::Inputs,
@@ -262,7 +285,7 @@ impl Layout for Generic {
     const N: usize = NMAX;
     const SHAPES: &'static [Shape] = &[];
     #[inline(always)]
-    fn forces<const REC: bool, const FRICTION: bool>(
+    fn forces<const REC: u8, const FRICTION: bool>(
         m: &Mech,
         y: &[f64; NY],
         inp: &Inputs,
@@ -291,9 +314,7 @@ impl Layout for Generic {
                 gen[i] += s.f * m.lever[idx][i];
                 mask &= mask - 1;
             }
-            if REC {
-                rec[idx] = s;
-            }
+            record::<REC>(&mut rec[idx], &s);
             if let Some(r) = e.lower.road {
                 pw[0] += s.f * inp.dz_road[r as usize & (RMAX - 1)];
             }
@@ -474,7 +495,7 @@ impl Mech {
     #[allow(clippy::too_many_arguments)]
     #[inline(always)]
     pub fn element_fixed<
-        const REC: bool,
+        const REC: u8,
         const FRICTION: bool,
         const UP: u8,
         const LO: u8,
@@ -494,26 +515,30 @@ impl Mech {
         let e = &self.elems[idx];
         // The first DOF of each point has coefficient exactly 1 ([`Mech::use_layout`]
         // checks it): `1·x` is `x`, so that product is left out.
+        //
+        // Each point's sums start with that first term instead of adding it to +0: `+0 + x`
+        // is `x` for every `x` but −0, which no state the integrator reaches holds (it
+        // starts at +0, and in round-to-nearest a sum `y + a·k` is −0 only if `y` already
+        // is), so the sums are the generic loop's bit for bit, one addition per sum fewer.
         let (u0, l0) = (UP.trailing_zeros() as usize, LO.trailing_zeros() as usize);
-        let (mut du, mut vu, mut dl, mut vl) = (0.0, 0.0, 0.0, 0.0);
+        let first = |bits: u8, i0: usize| {
+            if bits != 0 && i0 < NMAX {
+                (y[i0], y[NMAX + i0])
+            } else {
+                (0.0, 0.0)
+            }
+        };
+        let ((mut du, mut vu), (mut dl, mut vl)) = (first(UP, u0), first(LO, l0));
         for i in 0..NMAX {
-            if UP >> i & 1 == 1 {
-                if i == u0 {
-                    (du, vu) = (du + y[i], vu + y[NMAX + i]);
-                } else {
-                    let c = e.upper.c[i];
-                    (du, vu) = (du + c * y[i], vu + c * y[NMAX + i]);
-                }
+            if UP >> i & 1 == 1 && i != u0 {
+                let c = e.upper.c[i];
+                (du, vu) = (du + c * y[i], vu + c * y[NMAX + i]);
             }
         }
         for i in 0..NMAX {
-            if LO >> i & 1 == 1 {
-                if i == l0 {
-                    (dl, vl) = (dl + y[i], vl + y[NMAX + i]);
-                } else {
-                    let c = e.lower.c[i];
-                    (dl, vl) = (dl + c * y[i], vl + c * y[NMAX + i]);
-                }
+            if LO >> i & 1 == 1 && i != l0 {
+                let c = e.lower.c[i];
+                (dl, vl) = (dl + c * y[i], vl + c * y[NMAX + i]);
             }
         }
         let (mut d, mut v) = (du - dl, vu - vl);
@@ -540,9 +565,7 @@ impl Mech {
                 }
             }
         }
-        if REC {
-            rec[idx] = s;
-        }
+        record::<REC>(&mut rec[idx], &s);
         if ROAD >= 0 {
             pw[0] += s.f * inp.dz_road[r];
         }
@@ -555,11 +578,11 @@ impl Mech {
 
     /// State derivative with the force loop of layout `L`. `dy[NMAX..2NMAX]` are the
     /// accelerations; only the DOFs of `L` are written (the others are left as they are:
-    /// 0). With `REC`, the state of every element is kept in `rec` (the plant's metrics
+    /// 0). What `REC` asks for of the state of every element is kept in `rec` (the plant's metrics
     /// and outputs need the tyre forces at exactly this state, and recomputing them would
     /// cost a sixth of a sub-step).
     #[inline(always)]
-    pub fn derivative_with<L: Layout, const REC: bool, const FRICTION: bool>(
+    pub fn derivative_with<L: Layout, const REC: u8, const FRICTION: bool>(
         &self,
         y: &[f64; NY],
         inp: &Inputs,
@@ -598,13 +621,14 @@ impl Mech {
         }
         let mut dy = [0.0; NY];
         let mut unused = [ElementState::default(); EMAX];
-        self.derivative_with::<L, false, FRICTION>(&tmp, inp, tau, &mut dy, &mut unused);
+        self.derivative_with::<L, { rec::NONE }, FRICTION>(&tmp, inp, tau, &mut dy, &mut unused);
         dy
     }
 
-    /// [`Mech::derivative_with`] recording, as a function of its own (see [`Mech::stage`]).
+    /// [`Mech::derivative_with`] recording (`REC` = [`rec::FORCES`] or [`rec::ALL`]), as a
+    /// function of its own (see [`Mech::stage`]).
     #[inline(never)]
-    pub fn derivative_recorded<L: Layout, const FRICTION: bool>(
+    pub fn derivative_recorded<L: Layout, const REC: u8, const FRICTION: bool>(
         &self,
         y: &[f64; NY],
         inp: &Inputs,
@@ -612,7 +636,7 @@ impl Mech {
         dy: &mut [f64; NY],
         rec: &mut [ElementState; EMAX],
     ) {
-        self.derivative_with::<L, true, FRICTION>(y, inp, tau, dy, rec)
+        self.derivative_with::<L, REC, FRICTION>(y, inp, tau, dy, rec)
     }
 
     /// Accelerations at state `y` with the inputs `inp` at the end of the step (`τ = h`).
@@ -629,7 +653,7 @@ impl Mech {
     #[inline]
     pub fn derivative(&self, y: &[f64; NY], inp: &Inputs, tau: f64, dy: &mut [f64; NY]) {
         let mut unused = [ElementState::default(); EMAX];
-        self.derivative_with::<Generic, false, true>(y, inp, tau, dy, &mut unused)
+        self.derivative_with::<Generic, { rec::NONE }, true>(y, inp, tau, dy, &mut unused)
     }
 
     /// [`Mech::derivative`], keeping the state of every element at `y` in `elements`.
@@ -642,7 +666,7 @@ impl Mech {
         dy: &mut [f64; NY],
         elements: &mut [ElementState; EMAX],
     ) {
-        self.derivative_with::<Generic, true, true>(y, inp, tau, dy, elements)
+        self.derivative_with::<Generic, { rec::ALL }, true>(y, inp, tau, dy, elements)
     }
 
     /// One classical RK4 step of length `hs` from `τ`, with `k1 = f(y, τ)` given (the

@@ -638,6 +638,139 @@ impl FourthPowerDamage {
 }
 
 // ---------------------------------------------------------------------------------------------
+// Accumulators advanced in lockstep (the plant's sub-steps)
+// ---------------------------------------------------------------------------------------------
+
+/// The sample window every metric of a plant shares: all of them are started with the same
+/// start time and updated at the same instants, so their windows hold the same `t_prev`,
+/// `elapsed` and `has_prev`. Over a communication step whose sample times all lie after the
+/// start time and after the last sample, strictly increasing (checked once per step by
+/// [`Lockstep::begin`]), every `update` of every metric takes the same branch of
+/// [`Window::advance`] (`xa_is_prev`, nothing interpolated): the branches are decided once,
+/// and the interval and its half are computed once per sample for all metrics. Every
+/// accumulator then does exactly the arithmetic of its own `update`, so the numbers are
+/// the same bit for bit.
+pub(crate) struct Lockstep {
+    t_prev: f64,
+    elapsed: f64,
+}
+
+impl Lockstep {
+    /// `Some` if the samples at `t + k·hs`, `k = 1..=n`, may all take the lockstep path:
+    /// every window of `wk` and `tyres` is the same, has a previous sample at or after the
+    /// start time, the first new sample lies after it, and the spacing `hs` is far above
+    /// the rounding of `t + k·hs` (more than 16 ulp of the largest time), so that the
+    /// sample times increase strictly (both the rounded `k·hs` and their sums with `t` are
+    /// monotonic; two reals more than 2 ulp apart round to different numbers).
+    pub(crate) fn begin(
+        wk: &[WkRms],
+        tyres: &[TyreForceMetrics],
+        t: f64,
+        hs: f64,
+        n: usize,
+    ) -> Option<Lockstep> {
+        let w = match (wk.first(), tyres.first()) {
+            (Some(m), _) => m.stats.win,
+            (None, Some(m)) => m.stats.win,
+            (None, None) => return None,
+        };
+        let same = |v: &Window| {
+            v.has_prev == w.has_prev
+                && v.t_start.to_bits() == w.t_start.to_bits()
+                && v.t_prev.to_bits() == w.t_prev.to_bits()
+                && v.elapsed.to_bits() == w.elapsed.to_bits()
+        };
+        let span = n as f64 * hs;
+        let ok = w.has_prev
+            && w.t_prev >= w.t_start
+            && t + hs > w.t_prev
+            && (t + hs) - w.t_prev < f64::INFINITY
+            && (t.abs() + span) < f64::MAX
+            && hs > 16.0 * f64::EPSILON * (t.abs() + span)
+            && wk.iter().all(|m| same(&m.stats.win))
+            && tyres.iter().all(|m| same(&m.stats.win));
+        ok.then_some(Lockstep {
+            t_prev: w.t_prev,
+            elapsed: w.elapsed,
+        })
+    }
+
+    /// The next sample time: returns `0.5·dt` (the trapezoid weight of every accumulator)
+    /// and `dt` (the Wk filters' interval), as [`Window::advance`] computes them.
+    #[inline(always)]
+    pub(crate) fn advance(&mut self, t: f64) -> (f64, f64) {
+        let dt = t - self.t_prev;
+        self.t_prev = t;
+        self.elapsed += dt;
+        (0.5 * dt, dt)
+    }
+
+    /// Write the shared window back into every metric (their own last samples are
+    /// already there).
+    pub(crate) fn end(self, wk: &mut [WkRms], tyres: &mut [TyreForceMetrics]) {
+        let put = |v: &mut Window| {
+            v.t_prev = self.t_prev;
+            v.elapsed = self.elapsed;
+        };
+        wk.iter_mut().for_each(|m| put(&mut m.stats.win));
+        tyres.iter_mut().for_each(|m| put(&mut m.stats.win));
+    }
+}
+
+impl WkFilter {
+    /// [`WkFilter::step`] for `0 < dt < ∞` (the lockstep path has checked it).
+    #[inline(always)]
+    fn step_positive(&mut self, dt: f64, u: f64) -> f64 {
+        if (dt - self.dt_cached).abs() > 1e-9 * dt {
+            self.discretise(dt);
+        }
+        let (u0, u1) = (self.u_prev, u);
+        for i in 0..4 {
+            let (xr, xi) = (self.x.re[i], self.x.im[i]);
+            let (er, ei) = (self.e.re[i], self.e.im[i]);
+            self.x.re[i] = (er * xr - ei * xi) + self.g0.re[i] * u0 + self.g1.re[i] * u1;
+            self.x.im[i] = (er * xi + ei * xr) + self.g0.im[i] * u0 + self.g1.im[i] * u1;
+        }
+        self.u_prev = u;
+        self.y = self.output();
+        self.y
+    }
+}
+
+impl RunningStats {
+    /// [`RunningStats::update`] on the lockstep path (`half_dt = 0.5·dt`, the window
+    /// advanced by [`Lockstep::advance`]).
+    #[inline(always)]
+    fn update_lockstep(&mut self, half_dt: f64, x: f64) {
+        let xa = self.win.x_prev;
+        self.win.x_prev = x;
+        self.integral_sq += half_dt * (xa * xa + x * x);
+        self.max_abs = self.max_abs.max(x.abs());
+    }
+}
+
+impl WkRms {
+    /// [`WkRms::update`] on the lockstep path.
+    #[inline(always)]
+    pub(crate) fn update_lockstep(&mut self, (half_dt, dt): (f64, f64), a: f64) {
+        let y = self.filter.step_positive(dt, a);
+        self.stats.update_lockstep(half_dt, y);
+    }
+}
+
+impl TyreForceMetrics {
+    /// [`TyreForceMetrics::update`] on the lockstep path.
+    #[inline(always)]
+    pub(crate) fn update_lockstep(&mut self, (half_dt, _): (f64, f64), f_dyn: f64) {
+        self.stats.update_lockstep(half_dt, f_dyn);
+        let d = &mut self.damage;
+        let fourth = d.instantaneous(f_dyn);
+        d.integral += half_dt * (d.prev_fourth + fourth);
+        d.prev_fourth = fourth;
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
 // Convenience bundles for the plant
 // ---------------------------------------------------------------------------------------------
 
@@ -1096,6 +1229,70 @@ mod tests {
         run(&mut c, 4000, 8000);
         assert_eq!(a.rms().to_bits(), c.rms().to_bits());
         assert_eq!(a, c);
+    }
+
+    /// The lockstep path of a plant's sub-steps leaves every metric exactly as its own
+    /// `update` would, over steps before, across and after the start time (where
+    /// `Lockstep::begin` refuses, the plain updates run, as in the plant).
+    #[test]
+    fn lockstep_updates_equal_plain_updates() {
+        let t_start = 0.0123;
+        let new = || {
+            let wk = [WkRms::new(t_start), WkRms::new(t_start)];
+            let ty = [
+                TyreForceMetrics::new(4000.0, t_start).unwrap(),
+                TyreForceMetrics::new(9000.0, t_start).unwrap(),
+            ];
+            (wk, ty)
+        };
+        let (mut wa, mut ta) = new();
+        let (mut wb, mut tb) = new();
+        let sig = |k: usize, t: f64| (w(3.0 + k as f64) * t).sin() * (100.0 + 900.0 * k as f64);
+        for (w, t) in wa.iter_mut().chain(wb.iter_mut()).zip([0, 1, 0, 1]) {
+            w.update(0.0, sig(t, 0.0));
+        }
+        for (m, t) in ta.iter_mut().chain(tb.iter_mut()).zip([0, 1, 0, 1]) {
+            m.update(0.0, sig(t, 0.0));
+        }
+        let (h, n) = (1e-3, 7);
+        let hs = h / n as f64;
+        let mut locked = 0;
+        for step in 0..40 {
+            let t = step as f64 * h;
+            let mut lock = Lockstep::begin(&wb, &tb, t, hs, n);
+            locked += lock.is_some() as usize;
+            for s in 0..n {
+                let ts = t + (s + 1) as f64 * hs;
+                for k in 0..2 {
+                    wa[k].update(ts, sig(k, ts));
+                    ta[k].update(ts, sig(k, ts));
+                }
+                match &mut lock {
+                    Some(l) => {
+                        let w = l.advance(ts);
+                        for k in 0..2 {
+                            wb[k].update_lockstep(w, sig(k, ts));
+                            tb[k].update_lockstep(w, sig(k, ts));
+                        }
+                    }
+                    None => {
+                        for k in 0..2 {
+                            wb[k].update(ts, sig(k, ts));
+                            tb[k].update(ts, sig(k, ts));
+                        }
+                    }
+                }
+            }
+            if let Some(l) = lock {
+                l.end(&mut wb, &mut tb);
+            }
+            assert_eq!((&wa, &ta), (&wb, &tb), "step {step}");
+        }
+        // before the start time and across it the plain path, after it the lockstep one
+        assert_eq!(locked, 40 - 13, "steps on the lockstep path");
+        assert!(wa[1].rms() > 0.0 && ta[1].damage() > 1.0);
+        // a sub-step too short for its times to increase strictly is refused
+        assert!(Lockstep::begin(&wb, &tb, 1e9, 1e-9, 10).is_none());
     }
 
     /// Not a test: `cargo test --release -p fmu-plant metrics::tests::bench -- --ignored --nocapture`.

@@ -2,10 +2,10 @@
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
 use crate::mech::{
-    dof_mask, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX, NMAX,
-    NY,
+    dof_mask, rec, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX,
+    NMAX, NY,
 };
-use crate::metrics::{TyreForceMetrics, WkRms};
+use crate::metrics::{Lockstep, TyreForceMetrics, WkRms};
 use crate::vehicles::{
     FullCarLayout, HalfTruckLayout, PitchPlaneLayout, QuarterCarLayout, SeatLayout,
 };
@@ -294,12 +294,21 @@ impl Plant {
         for p in 0..self.np.min(PMAX) {
             point_dofs[p] = dof_mask(&self.points[p]);
         }
-        self.mech.derivative_with::<L, false, FRICTION>(
+        self.mech.derivative_with::<L, { rec::NONE }, FRICTION>(
             &self.y,
             &self.inp,
             0.0,
             &mut k,
             &mut elements,
+        );
+        // Past the metrics' start (the usual case) every metric takes the same branches
+        // at every sub-step: decided here once (see `Lockstep`).
+        let mut lockstep = Lockstep::begin(
+            &self.wk[..self.np.min(PMAX)],
+            &self.tyre_metrics[..self.nc.min(CMAX)],
+            t,
+            hs,
+            n,
         );
         for s in 0..n {
             let tau0 = s as f64 * hs;
@@ -309,20 +318,49 @@ impl Plant {
             // derivative at the new state: its accelerations for the outputs and metrics,
             // the element forces for the metrics and outputs, and the first RK4 stage of
             // the next sub-step
-            self.mech.derivative_recorded::<L, FRICTION>(
-                &self.y,
-                &self.inp,
-                tau,
-                &mut k,
-                &mut elements,
-            );
+            // (the outputs need every element's state after the last sub-step only)
+            if s + 1 == n {
+                self.mech.derivative_recorded::<L, { rec::ALL }, FRICTION>(
+                    &self.y,
+                    &self.inp,
+                    tau,
+                    &mut k,
+                    &mut elements,
+                );
+            } else {
+                self.mech
+                    .derivative_recorded::<L, { rec::FORCES }, FRICTION>(
+                        &self.y,
+                        &self.inp,
+                        tau,
+                        &mut k,
+                        &mut elements,
+                    );
+            }
             self.qdd.copy_from_slice(&k[NMAX..2 * NMAX]);
             if s + 1 == n {
                 self.fill_from(&elements);
             } else {
                 self.sample(&elements, &point_dofs);
             }
-            self.update_metrics(t + tau);
+            match &mut lockstep {
+                Some(l) => {
+                    let w = l.advance(t + tau);
+                    for p in 0..self.np.min(PMAX) {
+                        self.wk[p].update_lockstep(w, self.acc[p]);
+                    }
+                    for c in 0..self.nc.min(CMAX) {
+                        self.tyre_metrics[c].update_lockstep(w, self.out[c].f_tyre_dyn);
+                    }
+                }
+                None => self.update_metrics(t + tau),
+            }
+        }
+        if let Some(l) = lockstep {
+            l.end(
+                &mut self.wk[..self.np.min(PMAX)],
+                &mut self.tyre_metrics[..self.nc.min(CMAX)],
+            );
         }
         self.refresh_metric_outputs();
     }
