@@ -185,8 +185,16 @@ fn retitle(function: &str, message: String) -> String {
 /// with panics caught, log any failure through the importer's logger, and map it to a status
 /// (the status codes of FMI 2.0 and 3.0 have the same values).
 ///
+/// Inlined into every entry point on purpose, with everything but the successful call out
+/// of line ([`refuse_sequence`], [`failed`], [`panicked`]): `function` is then a literal, so
+/// the state check folds to a test of one bit of a constant mask, and a successful call
+/// costs the tag check, the state read, the body and the status, not a string match of
+/// the function's name and a frame of the error paths (which once was most of a
+/// `fmi2SetReal`'s cost beside the model's own work).
+///
 /// # Safety
 /// `c` as for [`component`].
+#[inline(always)]
 pub unsafe fn guard(
     c: *mut c_void,
     function: &'static str,
@@ -196,51 +204,86 @@ pub unsafe fn guard(
         return fmi2Error;
     };
     let slave: *mut dyn Slave = &mut *comp.slave;
-    let result = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: `slave` points into the live component for the whole call.
-        let slave = unsafe { &mut *slave };
-        let state = slave.state();
-        if !allowed_states(function).contains(&state) {
-            return Err(rejected(format!(
-                "{function}: illegal call sequence (the instance is in state {state:?}; \
-                 {function} is allowed in {:?})",
-                allowed_states(function)
-            )));
-        }
-        body(slave)
-    }));
-    let slave = &mut *slave;
+    let state = (*slave).state();
+    if !state_allowed(function, state) {
+        return refuse_sequence(&mut *slave, function, state);
+    }
+    // SAFETY: `slave` points into the live component for the whole call.
+    let result = catch_unwind(AssertUnwindSafe(|| body(unsafe { &mut *slave })));
     match result {
         Ok(Ok(())) => fmi2OK,
-        Ok(Err(Failure {
-            status,
-            message,
-            kills,
-        })) => {
-            if kills {
-                slave.set_state(State::Error);
-            }
-            slave.logger().log(
-                status,
-                Category::for_status(status),
-                &retitle(function, message),
-            );
-            status
-        }
-        Err(payload) => {
-            slave.set_state(State::Error);
-            let reset = if function.starts_with("fmi3") {
-                "fmi3Reset"
-            } else {
-                "fmi2Reset"
-            };
-            slave.logger().error(&format!(
-                "{function}: internal error, the instance is unusable until {reset}: {}",
-                panic_text(&*payload)
-            ));
-            fmi2Error
-        }
+        Ok(Err(failure)) => failed(&mut *slave, function, failure),
+        Err(payload) => panicked(&mut *slave, function, payload),
     }
+}
+
+/// Whether `function` may be called in `state`, as a bit of a mask: with `function` a
+/// literal (every caller of [`guard`]) the mask is a constant.
+#[inline(always)]
+fn state_allowed(function: &str, state: State) -> bool {
+    let mask = allowed_states(function)
+        .iter()
+        .fold(0u32, |m, &s| m | 1 << s as u32);
+    mask & 1 << state as u32 != 0
+}
+
+/// A call in a state that does not allow it: nothing changes, the logger says why.
+#[cold]
+#[inline(never)]
+fn refuse_sequence(slave: &mut dyn Slave, function: &'static str, state: State) -> fmi2Status {
+    let message = catch_unwind(|| {
+        format!(
+            "{function}: illegal call sequence (the instance is in state {state:?}; \
+             {function} is allowed in {:?})",
+            allowed_states(function)
+        )
+    });
+    match message {
+        Ok(message) => failed(slave, function, rejected(message)),
+        Err(payload) => panicked(slave, function, payload),
+    }
+}
+
+/// A call that failed: a failure of the model itself puts the instance into the Error
+/// state; every failure is logged.
+#[cold]
+#[inline(never)]
+fn failed(slave: &mut dyn Slave, function: &'static str, failure: Failure) -> fmi2Status {
+    let Failure {
+        status,
+        message,
+        kills,
+    } = failure;
+    if kills {
+        slave.set_state(State::Error);
+    }
+    slave.logger().log(
+        status,
+        Category::for_status(status),
+        &retitle(function, message),
+    );
+    status
+}
+
+/// A call that panicked: the instance is unusable until reset.
+#[cold]
+#[inline(never)]
+fn panicked(
+    slave: &mut dyn Slave,
+    function: &'static str,
+    payload: Box<dyn std::any::Any + Send>,
+) -> fmi2Status {
+    slave.set_state(State::Error);
+    let reset = if function.starts_with("fmi3") {
+        "fmi3Reset"
+    } else {
+        "fmi2Reset"
+    };
+    slave.logger().error(&format!(
+        "{function}: internal error, the instance is unusable until {reset}: {}",
+        panic_text(&*payload)
+    ));
+    fmi2Error
 }
 
 /// Slices from the importer's (pointer, length) pairs; `n == 0` needs no valid pointer.

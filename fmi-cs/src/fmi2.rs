@@ -146,6 +146,7 @@ macro_rules! get_call {
     ($name:ident, $fmi:literal, $method:ident, $t:ty) => {
         /// # Safety
         /// Arguments as FMI 2.0.
+        #[inline] // a call of every step: one frame less across the crate boundary
         pub unsafe fn $name(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -165,6 +166,7 @@ macro_rules! set_call {
     ($name:ident, $fmi:literal, $method:ident, $t:ty) => {
         /// # Safety
         /// Arguments as FMI 2.0.
+        #[inline] // a call of every step: one frame less across the crate boundary
         pub unsafe fn $name(
             c: fmi2Component,
             vr: *const fmi2ValueReference,
@@ -295,6 +297,7 @@ pub unsafe fn get_real_output_derivatives(c: fmi2Component) -> fmi2Status {
 
 /// # Safety
 /// Arguments as FMI 2.0.
+#[inline] // the call of every step: one frame less across the crate boundary
 pub unsafe fn do_step(
     c: fmi2Component,
     t: fmi2Real,

@@ -205,17 +205,38 @@ pub struct VariableInfo {
 type RealGetter<M> = fn(&M) -> f64;
 
 /// A Real input as `fmi2SetReal` needs it every communication step: its setter and the
-/// declared range, with an absent bound as an infinite one.
+/// range a value must lie in to be let in without a word. The range is closed and finite
+/// (an absent bound is ±`f64::MAX`), so one pair of comparisons also refuses NaN and ±inf;
+/// a row that is no Real input gets the empty range (+inf, −inf), which refuses every
+/// value, so the fast path needs no separate "is this an input" test.
 struct RealInput<M> {
     set: fn(&mut M, f64),
-    min: f64,
-    max: f64,
+    lo: f64,
+    hi: f64,
 }
 
 impl<M> RealInput<M> {
-    /// Whether the general path would let `x` in without a word: finite and in range.
+    fn of(v: &model_description::Var<M>) -> Self {
+        match v.access {
+            Access::Real(_, Some(set)) if v.causality == Causality::Input => RealInput {
+                set,
+                lo: v.min.unwrap_or(f64::NEG_INFINITY).max(-f64::MAX),
+                hi: v.max.unwrap_or(f64::INFINITY).min(f64::MAX),
+            },
+            _ => RealInput {
+                set: |_, _| {},
+                lo: f64::INFINITY,
+                hi: f64::NEG_INFINITY,
+            },
+        }
+    }
+
+    /// Whether the general path would let `x` in without a word: finite and in range
+    /// (always false for a row that is no Real input). Non-short-circuit `&`: two
+    /// comparisons and no branch.
+    #[inline(always)]
     fn accepts(&self, x: f64) -> bool {
-        x.is_finite() && x >= self.min && x <= self.max
+        (x >= self.lo) & (x <= self.hi)
     }
 }
 
@@ -231,10 +252,11 @@ pub struct Instance<M: Model> {
     /// The getter of each value reference that is a Real variable (`fmi2GetReal` checks
     /// a reference and finds its getter with one lookup).
     real_getters: Vec<Option<RealGetter<M>>>,
-    /// The same for each value reference that is a Real input: setting inputs is the other
-    /// call of every communication step, and an input can be set in every state in which
-    /// `fmi2SetReal` is allowed, so the check is the range alone.
-    real_inputs: Vec<Option<RealInput<M>>>,
+    /// One entry per value reference for `fmi2SetReal`'s fast path ([`RealInput`]):
+    /// setting inputs is the other call of every communication step, and an input can be
+    /// set in every state in which `fmi2SetReal` is allowed, so the check is the range
+    /// alone.
+    real_inputs: Box<[RealInput<M>]>,
 }
 
 /// Everything that an FMU state snapshot captures.
@@ -281,7 +303,26 @@ impl<M: Model> Core<M> {
 /// at t = 0. A relative 1e-9, as used before, let a point 1 s off through at t = 1e9 s;
 /// here that tolerance is 2e-6 s.
 fn time_tolerance(t: f64, h: f64) -> f64 {
-    8.0 * f64::EPSILON * t.abs().max(h.abs())
+    // both finite here: a plain comparison, not `f64::max`'s NaN handling
+    let (t, h) = (t.abs(), h.abs());
+    8.0 * f64::EPSILON * if t > h { t } else { h }
+}
+
+#[cold]
+#[inline(never)]
+fn refuse_step_size(h: f64) -> Failure {
+    rejected(format!(
+        "fmi2DoStep: communicationStepSize must be finite and > 0, got {h}"
+    ))
+}
+
+#[cold]
+#[inline(never)]
+fn refuse_point(t: f64, time: f64) -> Failure {
+    rejected(format!(
+        "fmi2DoStep: currentCommunicationPoint {t} does not match the instance's time {time} \
+         (FMI 2.0 CS steps must be contiguous; roll back with fmi2SetFMUstate)"
+    ))
 }
 
 /// How far past `stopTime` a last step may end. A master that accumulates its clock
@@ -315,19 +356,7 @@ impl<M: Model> Instance<M> {
                     _ => None,
                 })
                 .collect(),
-            real_inputs: M::VARIABLES
-                .iter()
-                .map(|v| match v.access {
-                    Access::Real(_, Some(set)) if v.causality == Causality::Input => {
-                        Some(RealInput {
-                            set,
-                            min: v.min.unwrap_or(f64::NEG_INFINITY),
-                            max: v.max.unwrap_or(f64::INFINITY),
-                        })
-                    }
-                    _ => None,
-                })
-                .collect(),
+            real_inputs: M::VARIABLES.iter().map(RealInput::of).collect(),
         }
     }
 
@@ -354,7 +383,17 @@ impl<M: Model> Instance<M> {
 
     /// Bring computed values up to date before they are read. Whatever was recomputed is
     /// checked for finiteness, so no value is ever handed out as NaN or inf.
+    #[inline]
     fn refresh(&mut self) -> Outcome {
+        // after a step (every `fmi2GetReal` of a co-simulation) nothing is stale
+        if self.core.needs_initialization || self.core.outputs_stale {
+            self.refresh_now()
+        } else {
+            Ok(())
+        }
+    }
+
+    fn refresh_now(&mut self) -> Outcome {
         let core = &mut self.core;
         if core.needs_initialization && matches!(core.state, InitializationMode | Instantiated) {
             core.model
@@ -522,6 +561,25 @@ impl<M: Model> Instance<M> {
         Ok(())
     }
 
+    /// `fmi2SetReal` beyond the fast path (a parameter, a refused value or reference),
+    /// out of line so that the fast path keeps a small frame.
+    #[cold]
+    #[inline(never)]
+    fn set_real_general(&mut self, vr: &[fmi2ValueReference], values: &[f64]) -> Outcome {
+        self.set_values(
+            "fmi2SetReal",
+            model_description::VarType::Real,
+            vr,
+            values,
+            |inst, v, x| inst.check_range("fmi2SetReal", v, x),
+            |m, v, x| {
+                if let Access::Real(_, Some(set)) = v.access {
+                    set(m, x)
+                }
+            },
+        )
+    }
+
     fn get_values<T>(
         &mut self,
         function: &str,
@@ -672,17 +730,14 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn do_step(&mut self, t: f64, h: f64) -> Outcome {
-        if !h.is_finite() || h <= 0.0 {
-            return Err(rejected(format!(
-                "fmi2DoStep: communicationStepSize must be finite and > 0, got {h}"
-            )));
+        // Plain comparisons, each false for NaN: `is_finite` beside `<=` compiled to some
+        // thirty integer instructions per check, every step.
+        if !(h > 0.0 && h <= f64::MAX) {
+            return Err(refuse_step_size(h));
         }
-        if !t.is_finite() || (t - self.core.time).abs() > time_tolerance(self.core.time, h) {
-            return Err(rejected(format!(
-                "fmi2DoStep: currentCommunicationPoint {t} does not match the instance's time {} \
-                 (FMI 2.0 CS steps must be contiguous; roll back with fmi2SetFMUstate)",
-                self.core.time
-            )));
+        let time = self.core.time;
+        if !(t.abs() <= f64::MAX && (t - time).abs() <= time_tolerance(time, h)) {
+            return Err(refuse_point(t, time));
         }
         if let Some(stop) = self.core.stop_time {
             if t + h > stop + stop_tolerance(self.core.start_time, stop, h) {
@@ -721,9 +776,12 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn get_real(&mut self, vr: &[fmi2ValueReference], out: &mut [f64]) -> Outcome {
-        let real =
-            |r: &fmi2ValueReference| matches!(self.real_getters.get(*r as usize), Some(Some(_)));
-        if vr.iter().all(real) {
+        let getters = &self.real_getters;
+        let mut real = true;
+        for &r in vr {
+            real &= matches!(getters.get(r as usize), Some(Some(_)));
+        }
+        if real {
             // The common call: every reference a Real. Same order as `get_values` (all
             // checked, then brought up to date, then read), one table lookup per value.
             self.refresh()?;
@@ -793,33 +851,35 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn set_real(&mut self, vr: &[fmi2ValueReference], values: &[f64]) -> Outcome {
-        let accepted = |(r, x): (&fmi2ValueReference, &f64)| matches!(self.real_inputs.get(*r as usize), Some(Some(input)) if input.accepts(*x));
-        if vr.iter().zip(values).all(accepted) {
-            // The common call: inputs only, every value finite and in range. It changes what
-            // the general path below would (same setters, same order, same flags), without
-            // the per-row checks that only a parameter or a rejected value needs.
-            for (&r, &x) in vr.iter().zip(values) {
-                if let Some(Some(input)) = self.real_inputs.get(r as usize) {
-                    (input.set)(&mut self.core.model, x);
+        // The common call: inputs only, every value finite and in range, checked in one
+        // pass without a branch per value. It then changes what the general path below
+        // would (same setters, same order, same flags), without the per-row checks that
+        // only a parameter or a rejected value needs.
+        let n = vr.len().min(values.len());
+        let (vr, values) = (&vr[..n], &values[..n]);
+        let table = &self.real_inputs;
+        let mut accepted = true;
+        for (&r, &x) in vr.iter().zip(values) {
+            match table.get(r as usize) {
+                Some(input) => accepted &= input.accepts(x),
+                None => {
+                    accepted = false;
+                    break;
                 }
             }
-            if !vr.is_empty() {
+        }
+        if accepted {
+            for (&r, &x) in vr.iter().zip(values) {
+                // SAFETY: every reference was just found in the table.
+                let input = unsafe { table.get_unchecked(r as usize) };
+                (input.set)(&mut self.core.model, x);
+            }
+            if n > 0 {
                 self.note_input_set();
             }
             return Ok(());
         }
-        self.set_values(
-            "fmi2SetReal",
-            model_description::VarType::Real,
-            vr,
-            values,
-            |inst, v, x| inst.check_range("fmi2SetReal", v, x),
-            |m, v, x| {
-                if let Access::Real(_, Some(set)) = v.access {
-                    set(m, x)
-                }
-            },
-        )
+        self.set_real_general(vr, values)
     }
 
     fn set_integer(&mut self, vr: &[fmi2ValueReference], values: &[i32]) -> Outcome {
