@@ -164,6 +164,10 @@ impl Actuator {
 
     /// The command in force at time `s` (right-continuous, with time tolerance).
     pub fn command_at(&self, s: f64) -> f64 {
+        // without delay the history stays empty: no search (twice per step)
+        if self.history.is_empty() {
+            return self.before;
+        }
         let tol = tolerance(s);
         let n = self.history.partition_point(|&(tk, _)| tk <= s + tol);
         if n == 0 {
@@ -175,6 +179,9 @@ impl Actuator {
 
     /// Time of the first command recorded strictly after `s` (beyond tolerance).
     fn next_change_after(&self, s: f64) -> f64 {
+        if self.history.is_empty() {
+            return f64::INFINITY;
+        }
         let tol = tolerance(s);
         let n = self.history.partition_point(|&(tk, _)| tk <= s + tol);
         self.history.get(n).map_or(f64::INFINITY, |&(tk, _)| tk)

@@ -202,9 +202,7 @@ fn rk4_piece<P: MrPhysics>(p: &P, state: &mut MrState, piece: &Piece) {
         seg, v, vf, i_max, ..
     } = *piece;
     let lambda = p.stiffness(state, piece.x(0.0), v, i_max);
-    let n = (lambda * seg.len / STEP_PER_STIFFNESS)
-        .ceil()
-        .clamp(1.0, MAX_SUBSTEPS);
+    let n = ceil(lambda * seg.len / STEP_PER_STIFFNESS).clamp(1.0, MAX_SUBSTEPS);
     let ds = seg.len / n;
     let rates = |sigma: f64, s: &MrState| p.rates(s, piece.x(sigma), v, seg.value(sigma), vf);
     for j in 0..n as usize {
@@ -905,7 +903,22 @@ fn intervals(x: f64) -> f64 {
     if x <= 1.0 + 1e-9 {
         1.0
     } else {
-        (x * (1.0 - 1e-9)).ceil().clamp(1.0, MAX_SUBSTEPS)
+        ceil(x * (1.0 - 1e-9)).clamp(1.0, MAX_SUBSTEPS)
+    }
+}
+
+/// `x.ceil()`, bit for bit, without the libm call (the baseline x86-64 target has no
+/// rounding instruction, and the bounded-work check asks for one every step): below 2^52
+/// in magnitude the truncating cast is exact, so the ceiling is the truncation or one
+/// more; larger magnitudes, ±inf and NaN are already what `ceil` returns. `copysign`
+/// keeps the sign of a zero result (`ceil(-0.5)` is `-0.0`).
+#[inline]
+fn ceil(x: f64) -> f64 {
+    if x.abs() < 4_503_599_627_370_496.0 {
+        let t = x as i64 as f64;
+        (if t < x { t + 1.0 } else { t }).copysign(x)
+    } else {
+        x
     }
 }
 
@@ -1146,7 +1159,7 @@ impl<P: MrPhysics> Mr<P> {
         let rate = self
             .p
             .substep_rate(&self.state, self.deflection, self.v_rel, self.i_max);
-        (rate * h).ceil() + 2.0 + 2.0 * self.p.lag_substeps(self.tau, h)
+        ceil(rate * h) + 2.0 + 2.0 * self.p.lag_substeps(self.tau, h)
     }
 
     /// Bounded work: a step the hysteresis cannot be followed through within
@@ -2142,6 +2155,41 @@ mod tests {
             t += 1e-3;
         }
         assert!((d.current / 2.0 - (1.0 - (-1.0f64).exp())).abs() < 1e-12);
+    }
+
+    #[test]
+    fn ceil_without_libm_is_ceil_bit_for_bit() {
+        let mut cases = vec![
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.0,
+            -1.0,
+            1.0 + f64::EPSILON,
+            -1.0 - f64::EPSILON,
+            2.5,
+            -2.5,
+            4_503_599_627_370_495.5,
+            -4_503_599_627_370_495.5,
+            4_503_599_627_370_496.0,
+            9.007_199_254_740_993e15,
+            1e300,
+            -1e300,
+            f64::MIN_POSITIVE,
+            -f64::MIN_POSITIVE,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        let mut r = crate::testutil::Rng(7);
+        for _ in 0..100_000 {
+            let e = r.uniform(-60.0, 60.0).exp2();
+            cases.push(r.uniform(-1.0, 1.0) * e);
+        }
+        for x in cases {
+            assert_eq!(ceil(x).to_bits(), x.ceil().to_bits(), "{x:e}");
+        }
+        assert!(ceil(f64::NAN).is_nan());
     }
 
     #[test]
