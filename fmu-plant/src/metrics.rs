@@ -370,21 +370,7 @@ impl WkFilter {
             self.u_prev = u;
             return self.y;
         }
-        // Reuse the coefficients when dt is the same up to round-off of t + k·h sums.
-        if (dt - self.dt_cached).abs() > 1e-9 * dt {
-            self.discretise(dt);
-        }
-        let (u0, u1) = (self.u_prev, u);
-        for i in 0..4 {
-            // x⁺ = e·x + g0·u0 + g1·u1, the complex product written out
-            let (xr, xi) = (self.x.re[i], self.x.im[i]);
-            let (er, ei) = (self.e.re[i], self.e.im[i]);
-            self.x.re[i] = (er * xr - ei * xi) + self.g0.re[i] * u0 + self.g1.re[i] * u1;
-            self.x.im[i] = (er * xi + ei * xr) + self.g0.im[i] * u0 + self.g1.im[i] * u1;
-        }
-        self.u_prev = u;
-        self.y = self.output();
-        self.y
+        self.step_positive(dt, u)
     }
 
     /// Weighted value at the last sample.
@@ -718,14 +704,17 @@ impl Lockstep {
 }
 
 impl WkFilter {
-    /// [`WkFilter::step`] for `0 < dt < ∞` (the lockstep path has checked it).
+    /// [`WkFilter::step`] for `0 < dt < ∞` (checked by `step`, or once per step by the
+    /// lockstep path).
     #[inline(always)]
     fn step_positive(&mut self, dt: f64, u: f64) -> f64 {
+        // Reuse the coefficients when dt is the same up to round-off of t + k·h sums.
         if (dt - self.dt_cached).abs() > 1e-9 * dt {
             self.discretise(dt);
         }
         let (u0, u1) = (self.u_prev, u);
         for i in 0..4 {
+            // x⁺ = e·x + g0·u0 + g1·u1, the complex product written out
             let (xr, xi) = (self.x.re[i], self.x.im[i]);
             let (er, ei) = (self.e.re[i], self.e.im[i]);
             self.x.re[i] = (er * xr - ei * xi) + self.g0.re[i] * u0 + self.g1.re[i] * u1;
