@@ -12,7 +12,9 @@
 //!
 //! `nice cargo run --release -p packaging --example bench_instantiate`
 
-use packaging::{check_binary_accepts, describe_library, library_file_name, workspace_root};
+use packaging::{
+    check_binary_accepts, describe_library, described_library, library_file_name, workspace_root,
+};
 use std::path::Path;
 use std::time::Instant;
 
@@ -47,7 +49,7 @@ fn main() {
     println!("|---|---|---|---|---|---|");
     for krate in ["fmu-plant", "fmu-damper", "fmu-controller", "fmu-road"] {
         let file = library_file_name(krate);
-        let describe = root.join("target/describe/release").join(&file);
+        let describe = described_library(&root.join("target/describe"), krate);
         let models = match describe_library(&describe) {
             Ok(m) => m,
             Err(e) => {

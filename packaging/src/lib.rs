@@ -81,6 +81,14 @@ pub fn embedded_tokens(models: &[&Described]) -> String {
 /// descriptions from the same code and builds in about half the time, which counts in CI.
 pub const DESCRIBE_PROFILE: &str = "release-test";
 
+/// Where the describe build of `krate` lands, in the target folder `describe_dir` that
+/// [`cargo_build`] was given.
+pub fn described_library(describe_dir: &Path, krate: &str) -> PathBuf {
+    describe_dir
+        .join(DESCRIBE_PROFILE)
+        .join(library_file_name(krate))
+}
+
 /// `cargo build` of the FMU crates into `target_dir`: with `describe`, the describe build
 /// (profile [`DESCRIBE_PROFILE`]), else with the release profile.
 pub fn cargo_build(crates: &[&str], describe: bool, target_dir: &Path) -> Result<(), String> {

@@ -74,10 +74,10 @@ fn describe_all(describe_dir: &Path) -> Result<Vec<(&'static str, Vec<Described>
     FMU_CRATES
         .iter()
         .map(|krate| {
-            let path = describe_dir
-                .join(DESCRIBE_PROFILE)
-                .join(library_file_name(krate));
-            Ok((*krate, describe_library(&path)?))
+            Ok((
+                *krate,
+                describe_library(&described_library(describe_dir, krate))?,
+            ))
         })
         .collect()
 }
