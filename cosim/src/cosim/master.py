@@ -2,6 +2,8 @@
 
 Each FMU is driven through the standard its modelDescription.xml declares (FMPy's FMU2Slave
 or FMU3Slave; FMI 3.0 without Event Mode), so a system may mix FMI 2.0 and FMI 3.0 FMUs.
+FMPy loads, instantiates and sets the parameters; the per-step calls go straight to the C
+functions it loaded (see `_c_function`).
 
 Every connection is exchanged every communication step. Components are visited in the
 order of their direct-feedthrough dependencies (from each FMU's ModelStructure), so a
