@@ -335,7 +335,8 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
             if names:
                 indices = [signals.index(f"{name}.{n}") for n in names]
                 reads[name] = [
-                    (block, [indices[k] for k in positions]) for block, positions in _read_blocks(slaves[name], names)
+                    (block, np.array([indices[k] for k in positions], dtype=np.intp))
+                    for block, positions in _read_blocks(slaves[name], names)
                 ]
         writes = {}
         for name in order:
@@ -343,7 +344,6 @@ def simulate(system: ssp.System, fmus: dict, record=(), stop_time=None, progress
             if conns:
                 sources = np.array([signals.index(c.start) for c in conns], dtype=np.intp)
                 writes[name] = (_RealBlock(slaves[name], [c.end_connector for c in conns]), sources)
-        reads = {name: [(block, np.array(indices, dtype=np.intp)) for block, indices in blocks] for name, blocks in reads.items()}
 
         values = np.zeros(len(signals))
         data = np.zeros((n_steps + 1, len(signals) + 1))
