@@ -43,6 +43,9 @@ step "cargo fmt" cargo fmt --all --check
 step "cargo clippy" cargo clippy --workspace --all-targets --release -- -D warnings
 # Examples (the benches, cosim_driver) are compiled by clippy above and built where used.
 step "cargo test" cargo test --workspace --profile release-test --lib --bins --tests
+# The plain-Rust road of tests/test_fmu_road.py, on the libraries cargo test has just built
+# (built inside pytest it cost a worker 40-60 s of compiling with the release profile).
+step "road_reference" cargo build -q --profile release-test -p fmu-road --example road_reference
 step "cross toolchains and chromium (installed meanwhile)" finished "$installs_pid" target/installs.log
 step "Python environment (installed meanwhile)" finished "$python_env_pid" target/python-env.log
 source scripts/python-env.sh

@@ -117,10 +117,12 @@ def test_fmpy_output_matches_the_rust_reference_values():
     from conftest import ROOT
 
     args = ["iso8608", "C", "20.0", "7", "1.5", "1.0", "0.001"]
-    exe = ROOT / "target" / "release" / "examples" / "road_reference"
+    # scripts/test.sh builds it beside the Rust tests (the same profile: only the example is
+    # compiled); run alone, this test builds it itself.
+    exe = ROOT / "target" / "release-test" / "examples" / "road_reference"
     if not exe.exists():
-        subprocess.run(["cargo", "build", "--release", "-p", "fmu-road", "--example", "road_reference"],
-                       cwd=ROOT, check=True)
+        subprocess.run(["cargo", "build", "--profile", "release-test", "-p", "fmu-road",
+                        "--example", "road_reference"], cwd=ROOT, check=True)
     out = subprocess.run([str(exe), *args], capture_output=True, text=True, check=True).stdout
     ref = np.loadtxt(out.splitlines()[1:], delimiter=",")
     r = sim(1.0, 0.001, **{"profile": "iso8608", "iso8608.class": "C", "speed": 20.0, "seed": 7, "offset": 1.5})
