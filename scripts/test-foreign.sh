@@ -19,5 +19,5 @@ for platform in win64 aarch64-linux; do
   echo "conformance suite on the shipped $platform binaries: passed in $(( $(date +%s) - started )) s"
 done
 driver=(-p fmi-cs-testing --example cosim_driver)
-nice cargo build --release -q "${driver[@]}"
+nice cargo build --profile release-test -q "${driver[@]}"   # beside the Rust tests' libraries
 cross win64 build -q "${driver[@]}"

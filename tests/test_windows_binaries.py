@@ -45,7 +45,7 @@ def wine(dist):
     if shutil.which("wine") is None or not shim.exists() or not exe.exists():
         _missing("no wine, ProcessPrng shim or Windows cosim_driver: run scripts/test-foreign.sh")
     if not pathlib.Path(driver.driver_command("linux64")[0]).exists():
-        _missing("no Linux cosim_driver: cargo build --release -p fmi-cs-testing --example cosim_driver")
+        _missing("no Linux cosim_driver: cargo build --profile release-test -p fmi-cs-testing --example cosim_driver")
     for fmu in all_fmus():
         with zipfile.ZipFile(fmu) as z:
             if f"binaries/win64/{fmu.stem}.dll" not in z.namelist():

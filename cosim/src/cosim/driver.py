@@ -86,7 +86,9 @@ def plan(system, fmus, record, platform, unzip_root, schedule="ordered"):
 def driver_command(platform):
     """How to start the driver built for `platform` (see scripts/test-foreign.sh)."""
     if platform == "linux64":
-        return [str(ROOT / "target" / "release" / "examples" / "cosim_driver")]
+        # Built with the Rust tests' profile (scripts/test-foreign.sh): their libraries are
+        # already compiled, and the driver's own arithmetic is the same in any profile.
+        return [str(ROOT / "target" / "release-test" / "examples" / "cosim_driver")]
     exe = ROOT / "target" / "cross" / "x86_64-pc-windows-gnu" / "release" / "examples" / "cosim_driver.exe"
     return ["wine", str(exe)]
 
