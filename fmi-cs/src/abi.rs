@@ -29,9 +29,16 @@ pub struct Entry {
     guid_cache: OnceLock<TokenText>,
     token_cache: OnceLock<TokenText>,
     pub create: fn(Logger, String) -> Box<dyn Slave>,
+    /// What packaging reads of a `describe` build ([`describe`]). Only there: a table entry
+    /// keeps the functions it points to, so every other build (the shipped libraries, the
+    /// tests) would compile and carry four renderers per model that nothing calls.
+    #[cfg(feature = "describe")]
     pub model_description: fn() -> String,
+    #[cfg(feature = "describe")]
     pub model_description3: fn() -> String,
+    #[cfg(feature = "describe")]
     pub documentation: fn() -> String,
+    #[cfg(feature = "describe")]
     pub variables_markdown: fn() -> String,
 }
 
@@ -44,9 +51,13 @@ impl Entry {
             guid_cache: OnceLock::new(),
             token_cache: OnceLock::new(),
             create: create::<M>,
+            #[cfg(feature = "describe")]
             model_description: model_description::model_description_xml::<M>,
+            #[cfg(feature = "describe")]
             model_description3: model_description::model_description3_xml::<M>,
+            #[cfg(feature = "describe")]
             documentation: model_description::documentation_html::<M>,
+            #[cfg(feature = "describe")]
             variables_markdown: model_description::variables_markdown::<M>,
         }
     }
@@ -502,6 +513,7 @@ pub unsafe fn deserialize_fmu_state(
 ///
 /// # Safety
 /// `buffer` must be NULL or point to `capacity` writable bytes.
+#[cfg(feature = "describe")]
 pub unsafe fn describe(
     models: &[Entry],
     index: u32,
