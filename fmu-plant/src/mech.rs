@@ -471,13 +471,11 @@ impl Mech {
             f += u;
             p_ext = u * v;
         }
-        let mut lifted = false;
-        if unilateral && self.lift_off && e.preload + f < 0.0 {
-            // The tyre leaves the road: it carries no load. (The energy integrals are not
-            // meaningful across a lift-off; the balance is only asserted without it.)
-            f = -e.preload;
-            lifted = true;
-        }
+        // The tyre leaves the road: it carries no load. (The energy integrals are not
+        // meaningful across a lift-off; the balance is only asserted without it.) Written
+        // as a select, not a branch: the compiled force loops stay one basic block.
+        let lifted = unilateral && self.lift_off & (e.preload + f < 0.0);
+        let f = if lifted { -e.preload } else { f };
         ElementState {
             d,
             v,
