@@ -241,9 +241,12 @@ pub trait Layout {
 }
 
 /// Declare a [`Layout`]: `layout!(Name, Id, n = DOFs, [(up, lo, road, ext, unilateral), …])`.
+/// A row ending in `, pair` is evaluated together with the next row
+/// ([`Mech::element_pair`]: the two force laws side by side, in two-lane vector
+/// operations); both must have the same `unilateral`.
 #[macro_export]
 macro_rules! layout {
-    ($(#[$doc:meta])* $name:ident, $id:ident, n = $n:expr, [$(($up:expr, $lo:expr, $road:expr, $ext:expr, $uni:expr)),* $(,)?]) => {
+    ($(#[$doc:meta])* $name:ident, $id:ident, n = $n:expr, [$(($up:expr, $lo:expr, $road:expr, $ext:expr, $uni:expr $(, $pair:ident)?)),* $(,)?]) => {
         $(#[$doc])*
         pub struct $name;
         impl $crate::mech::Layout for $name {
@@ -266,14 +269,29 @@ macro_rules! layout {
                 pw: &mut [f64; 3],
                 rec: &mut [$crate::mech::ElementState; $crate::mech::EMAX],
             ) {
-                let mut idx = 0;
-                $(
-                    m.element_fixed::<REC, FRICTION, { $up }, { $lo }, { $road }, { $ext }, { $uni }>(idx, y, inp, tau, gen, pw, rec);
-                    idx += 1;
-                )*
-                let _ = idx;
+                $crate::__layout_rows!((m, y, inp, tau, gen, pw, rec) 0usize; $(($up, $lo, $road, $ext, $uni $(, $pair)?)),*);
             }
         }
+    };
+}
+
+/// The element calls of [`layout!`], row by row (a row marked `pair` takes the next one
+/// with it).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __layout_rows {
+    ($a:tt $idx:expr;) => {};
+    (($m:ident, $y:ident, $inp:ident, $tau:ident, $gen:ident, $pw:ident, $rec:ident) $idx:expr;
+     ($up:expr, $lo:expr, $road:expr, $ext:expr, $uni:expr, pair),
+     ($up2:expr, $lo2:expr, $road2:expr, $ext2:expr, $uni2:expr $(, $p2:ident)?) $(, $($rest:tt)*)?) => {
+        const _: () = assert!($uni == $uni2, "a pair must be both unilateral or both not");
+        $m.element_pair::<REC, FRICTION, { $up }, { $lo }, { $road }, { $ext }, { $up2 }, { $lo2 }, { $road2 }, { $ext2 }, { $uni }>($idx, $y, $inp, $tau, $gen, $pw, $rec);
+        $crate::__layout_rows!(($m, $y, $inp, $tau, $gen, $pw, $rec) $idx + 2; $($($rest)*)?);
+    };
+    (($m:ident, $y:ident, $inp:ident, $tau:ident, $gen:ident, $pw:ident, $rec:ident) $idx:expr;
+     ($up:expr, $lo:expr, $road:expr, $ext:expr, $uni:expr) $(, $($rest:tt)*)?) => {
+        $m.element_fixed::<REC, FRICTION, { $up }, { $lo }, { $road }, { $ext }, { $uni }>($idx, $y, $inp, $tau, $gen, $pw, $rec);
+        $crate::__layout_rows!(($m, $y, $inp, $tau, $gen, $pw, $rec) $idx + 1; $($($rest)*)?);
     };
 }
 
@@ -510,6 +528,118 @@ impl Mech {
         pw: &mut [f64; 3],
         rec: &mut [ElementState; EMAX],
     ) {
+        let (d, v) = self.rel_fixed::<UP, LO, ROAD>(idx, y, inp, tau);
+        let u = (EXT >= 0).then(|| inp.u[EXT as usize & (UMAX - 1)]);
+        let s = self.force_law::<FRICTION>(&self.elems[idx], d, v, u, UNI);
+        self.accumulate_fixed::<REC, UP, LO, ROAD, EXT>(idx, &s, inp, gen, pw, rec);
+    }
+
+    /// Two consecutive elements of a compiled layout (patterns `A` and `B`, the same
+    /// `UNI`): their relative motions, then both force laws side by side (two-lane vector
+    /// operations, each lane the scalar IEEE operation of [`Mech::force_law`]), then their
+    /// forces and powers added in element order, as two [`Mech::element_fixed`] calls
+    /// would: the same numbers. Two elements at a time keep two values in one vector
+    /// register, where one element at a time ran out of registers and spilled.
+    #[doc(hidden)]
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    pub fn element_pair<
+        const REC: u8,
+        const FRICTION: bool,
+        const UP_A: u8,
+        const LO_A: u8,
+        const ROAD_A: i8,
+        const EXT_A: i8,
+        const UP_B: u8,
+        const LO_B: u8,
+        const ROAD_B: i8,
+        const EXT_B: i8,
+        const UNI: bool,
+    >(
+        &self,
+        idx: usize,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+        gen: &mut [f64; NMAX],
+        pw: &mut [f64; 3],
+        rec: &mut [ElementState; EMAX],
+    ) {
+        let (da, va) = self.rel_fixed::<UP_A, LO_A, ROAD_A>(idx, y, inp, tau);
+        let (db, vb) = self.rel_fixed::<UP_B, LO_B, ROAD_B>(idx + 1, y, inp, tau);
+        let u = [
+            (EXT_A >= 0).then(|| inp.u[EXT_A as usize & (UMAX - 1)]),
+            (EXT_B >= 0).then(|| inp.u[EXT_B as usize & (UMAX - 1)]),
+        ];
+        let [sa, sb] = self.force_law_pair::<FRICTION, UNI>(
+            [&self.elems[idx], &self.elems[idx + 1]],
+            [da, db],
+            [va, vb],
+            u,
+        );
+        self.accumulate_fixed::<REC, UP_A, LO_A, ROAD_A, EXT_A>(idx, &sa, inp, gen, pw, rec);
+        self.accumulate_fixed::<REC, UP_B, LO_B, ROAD_B, EXT_B>(idx + 1, &sb, inp, gen, pw, rec);
+    }
+
+    /// [`Mech::force_law`] of two elements, lane by lane, written without branches so
+    /// that it compiles to two-lane vector operations: every lane computes exactly the
+    /// scalar law's numbers. A lane without external force adds −0, the exact identity of
+    /// IEEE addition (`x + (−0) = x` for every `x`, also ±0), instead of skipping the
+    /// addition.
+    #[inline(always)]
+    fn force_law_pair<const FRICTION: bool, const UNI: bool>(
+        &self,
+        e: [&Element; 2],
+        d: [f64; 2],
+        v: [f64; 2],
+        u: [Option<f64>; 2],
+    ) -> [ElementState; 2] {
+        let lanes = |f: &dyn Fn(usize) -> f64| [f(0), f(1)];
+        let c = lanes(&|i| {
+            if v[i] > 0.0 {
+                e[i].c_rebound
+            } else {
+                e[i].c_bound
+            }
+        });
+        let f_spring = lanes(&|i| -e[i].k * d[i]);
+        let cv = lanes(&|i| c[i] * v[i]);
+        let mut f = lanes(&|i| f_spring[i] - cv[i]);
+        let mut p_diss = lanes(&|i| cv[i] * v[i]);
+        if FRICTION {
+            for i in 0..2 {
+                if e[i].friction > 0.0 {
+                    let ff = e[i].friction * (v[i] / self.v_eps).tanh();
+                    f[i] -= ff;
+                    p_diss[i] += ff * v[i];
+                }
+            }
+        }
+        let ue = lanes(&|i| u[i].unwrap_or(-0.0));
+        let f = lanes(&|i| f[i] + ue[i]);
+        let p_ext = lanes(&|i| if u[i].is_some() { ue[i] * v[i] } else { 0.0 });
+        let lifted = [0, 1].map(|i| UNI && self.lift_off & (e[i].preload + f[i] < 0.0));
+        let f = lanes(&|i| if lifted[i] { -e[i].preload } else { f[i] });
+        [0, 1].map(|i| ElementState {
+            d: d[i],
+            v: v[i],
+            f_spring: f_spring[i],
+            f: f[i],
+            lifted: lifted[i],
+            p_ext: p_ext[i],
+            p_diss: p_diss[i],
+        })
+    }
+
+    /// Extension and its rate of element `idx` of pattern (`UP`, `LO`, `ROAD`).
+    #[inline(always)]
+    fn rel_fixed<const UP: u8, const LO: u8, const ROAD: i8>(
+        &self,
+        idx: usize,
+        y: &[f64; NY],
+        inp: &Inputs,
+        tau: f64,
+    ) -> (f64, f64) {
         let e = &self.elems[idx];
         // The first DOF of each point has coefficient exactly 1 ([`Mech::use_layout`]
         // checks it): `1·x` is `x`, so that product is left out.
@@ -545,8 +675,29 @@ impl Mech {
             d -= inp.z_road[r] + inp.dz_road[r] * tau;
             v -= inp.dz_road[r];
         }
-        let u = (EXT >= 0).then(|| inp.u[EXT as usize & (UMAX - 1)]);
-        let s = self.force_law::<FRICTION>(e, d, v, u, UNI);
+        (d, v)
+    }
+
+    /// Add the force and powers of element `idx` (pattern `UP`, `LO`, `ROAD`, `EXT`) in
+    /// state `s` to the DOFs and the power sums; keep what `REC` asks for of `s`.
+    #[allow(clippy::too_many_arguments)]
+    #[inline(always)]
+    fn accumulate_fixed<
+        const REC: u8,
+        const UP: u8,
+        const LO: u8,
+        const ROAD: i8,
+        const EXT: i8,
+    >(
+        &self,
+        idx: usize,
+        s: &ElementState,
+        inp: &Inputs,
+        gen: &mut [f64; NMAX],
+        pw: &mut [f64; 3],
+        rec: &mut [ElementState; EMAX],
+    ) {
+        let (u0, l0) = (UP.trailing_zeros() as usize, LO.trailing_zeros() as usize);
         for i in 0..NMAX {
             if (UP | LO) >> i & 1 == 1 {
                 // lever = upper − lower coefficient: exactly 1 or −1 at a point's first
@@ -563,9 +714,9 @@ impl Mech {
                 }
             }
         }
-        record::<REC>(&mut rec[idx], &s);
+        record::<REC>(&mut rec[idx], s);
         if ROAD >= 0 {
-            pw[0] += s.f * inp.dz_road[r];
+            pw[0] += s.f * inp.dz_road[ROAD as usize & (RMAX - 1)];
         }
         // (an element without external force adds p_ext = +0, which changes no sum)
         if EXT >= 0 {

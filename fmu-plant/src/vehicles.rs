@@ -96,6 +96,12 @@ impl Axle {
 // builders push them: (upper DOF bits, lower DOF bits, road input, damper input,
 // unilateral); -1 = none. A builder whose elements do not fit runs the generic loop
 // (`Mech::use_layout`; `tests::every_vehicle_runs_its_compiled_layout` checks they fit).
+// `pair`: this row's force law and the next one's side by side in vector registers
+// (`Mech::element_pair`, the same numbers). Which pairs, chosen by instruction counts of
+// `examples/count_plant.rs`: the full car's four pairs took its exchange from 24 919 to
+// 22 910 instructions, the truck's drive + trailer suspensions and steer + drive tyres
+// 22 962 -> 22 715 (other pairings of the truck: 22 798-22 849); pairing the pitch-plane
+// suspensions as well made the half car dearer (15 410 -> 16 783), its tyres alone 15 384.
 crate::layout!(
     /// Quarter car: body 0, wheel 1.
     QuarterCarLayout, QuarterCar, n = 2, [
@@ -108,20 +114,20 @@ crate::layout!(
     PitchPlaneLayout, PitchPlane, n = 4, [
         (0b0011, 0b0100, -1, 0, false),
         (0b0011, 0b1000, -1, 1, false),
-        (0b0100, 0, 0, -1, true),
+        (0b0100, 0, 0, -1, true, pair),
         (0b1000, 0, 1, -1, true),
     ]
 );
 crate::layout!(
     /// Full car: heave 0, pitch 1, roll 2, wheels 3–6.
     FullCarLayout, FullCar, n = 7, [
-        (0b000_0111, 0b000_1000, -1, 0, false),
+        (0b000_0111, 0b000_1000, -1, 0, false, pair),
         (0b000_0111, 0b001_0000, -1, 1, false),
-        (0b000_0111, 0b010_0000, -1, 2, false),
+        (0b000_0111, 0b010_0000, -1, 2, false, pair),
         (0b000_0111, 0b100_0000, -1, 3, false),
-        (0b000_1000, 0, 0, -1, true),
+        (0b000_1000, 0, 0, -1, true, pair),
         (0b001_0000, 0, 1, -1, true),
-        (0b010_0000, 0, 2, -1, true),
+        (0b010_0000, 0, 2, -1, true, pair),
         (0b100_0000, 0, 3, -1, true),
     ]
 );
@@ -130,9 +136,9 @@ crate::layout!(
     /// the articulation last.
     HalfTruckLayout, HalfTruck, n = 7, [
         (0b000_0011, 0b001_0000, -1, -1, false),
-        (0b000_0011, 0b010_0000, -1, 0, false),
+        (0b000_0011, 0b010_0000, -1, 0, false, pair),
         (0b000_1100, 0b100_0000, -1, 1, false),
-        (0b001_0000, 0, 0, -1, true),
+        (0b001_0000, 0, 0, -1, true, pair),
         (0b010_0000, 0, 1, -1, true),
         (0b100_0000, 0, 2, -1, true),
         (0b000_1100, 0b000_0011, -1, -1, false),
@@ -142,7 +148,7 @@ crate::layout!(
     /// Seat: frame 0 on the floor, upper 1 and lower 2 body masses on the frame.
     SeatLayout, Seat, n = 3, [
         (0b001, 0, 0, 0, false),
-        (0b010, 0b001, -1, -1, false),
+        (0b010, 0b001, -1, -1, false, pair),
         (0b100, 0b001, -1, -1, false),
     ]
 );
