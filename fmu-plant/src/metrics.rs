@@ -734,7 +734,22 @@ impl RunningStats {
         let xa = self.win.x_prev;
         self.win.x_prev = x;
         self.integral_sq += half_dt * (xa * xa + x * x);
-        self.max_abs = self.max_abs.max(x.abs());
+        self.max_abs = max_abs_with(self.max_abs, x);
+    }
+}
+
+/// `m.max(x.abs())` for a maximum `m` that is not NaN (it starts at 0 and only ever
+/// takes this function's values) as one compare-and-select: `f64::max` also handles a NaN
+/// `m`, which costs five more instructions per metric and sample (the x86 `maxsd` needs
+/// a blend for it). A NaN `x` leaves `m` as `f64::max` does; for every other `x` the
+/// result is the same number.
+#[inline(always)]
+fn max_abs_with(m: f64, x: f64) -> f64 {
+    let a = x.abs();
+    if a > m {
+        a
+    } else {
+        m
     }
 }
 
