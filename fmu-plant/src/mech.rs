@@ -450,6 +450,18 @@ impl Mech {
         fits
     }
 
+    /// A tyre lifts off where its total force `preload + f` is below this: 0 with lift-off
+    /// enabled, −∞ (never) without. One comparison per tyre instead of a test of the flag
+    /// beside it (in a branch-free loop the flag became a mask built for every tyre).
+    #[inline(always)]
+    fn lift_threshold(&self) -> f64 {
+        if self.lift_off {
+            0.0
+        } else {
+            f64::NEG_INFINITY
+        }
+    }
+
     /// Whether any element has friction (else the force loops can leave it out).
     pub fn has_friction(&self) -> bool {
         self.elems[..self.ne.min(EMAX)]
@@ -492,7 +504,7 @@ impl Mech {
         // The tyre leaves the road: it carries no load. (The energy integrals are not
         // meaningful across a lift-off; the balance is only asserted without it.) Written
         // as a select, not a branch: the compiled force loops stay one basic block.
-        let lifted = unilateral && self.lift_off & (e.preload + f < 0.0);
+        let lifted = unilateral && e.preload + f < self.lift_threshold();
         let f = if lifted { -e.preload } else { f };
         ElementState {
             d,
@@ -618,7 +630,8 @@ impl Mech {
         let ue = lanes(&|i| u[i].unwrap_or(-0.0));
         let f = lanes(&|i| f[i] + ue[i]);
         let p_ext = lanes(&|i| if u[i].is_some() { ue[i] * v[i] } else { 0.0 });
-        let lifted = [0, 1].map(|i| UNI && self.lift_off & (e[i].preload + f[i] < 0.0));
+        let lim = self.lift_threshold();
+        let lifted = [0, 1].map(|i| UNI && e[i].preload + f[i] < lim);
         let f = lanes(&|i| if lifted[i] { -e[i].preload } else { f[i] });
         [0, 1].map(|i| ElementState {
             d: d[i],
