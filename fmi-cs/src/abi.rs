@@ -46,8 +46,21 @@ impl Entry {
     pub const fn of<M: Model>() -> Self {
         Entry {
             model_identifier: M::MODEL_IDENTIFIER,
-            compute_guid: model_description::guid::<M>,
-            compute_instantiation_token: model_description::instantiation_token::<M>,
+            // A shipped build carries its GUIDs and tokens (EMBEDDED_TOKENS), and then its
+            // table points to no renderer, so none is compiled into the library. A model
+            // missing from the embedded list gets an empty GUID and token, which no
+            // description carries: packaging's instantiation of every shipped model with
+            // its rendered GUID and token would refuse that library.
+            compute_guid: if EMBEDDED_TOKENS.is_some() {
+                not_rendered
+            } else {
+                model_description::guid::<M>
+            },
+            compute_instantiation_token: if EMBEDDED_TOKENS.is_some() {
+                not_rendered
+            } else {
+                model_description::instantiation_token::<M>
+            },
             guid_cache: OnceLock::new(),
             token_cache: OnceLock::new(),
             create: create::<M>,
@@ -81,6 +94,11 @@ impl Entry {
             })
             .as_str()
     }
+}
+
+/// What a build with [`EMBEDDED_TOKENS`] answers for a model it has no tokens for.
+fn not_rendered() -> String {
+    String::new()
 }
 
 /// GUIDs and instantiation tokens embedded at compile time: `identifier guid token`, one
