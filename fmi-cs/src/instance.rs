@@ -249,6 +249,19 @@ pub struct Instance<M: Model> {
     /// The getter of every Real output, gathered once: the guard after each step reads
     /// them without walking the whole variable table.
     real_outputs: Vec<RealGetter<M>>,
+    /// What those getters returned after the last step, in the same order, while
+    /// `outputs_cached`: the guard reads every output anyway, and `fmi2GetReal` of the
+    /// outputs (the other call of every communication step) then copies these instead of
+    /// calling each getter a second time. A getter is a function of the model alone, so
+    /// the copy is its value bit for bit until the model changes.
+    output_values: Box<[f64]>,
+    /// Per value reference: its index in `output_values`, or `usize::MAX` (not a Real
+    /// output).
+    output_slot: Box<[usize]>,
+    /// `output_values` hold the present outputs: set by a step that passed its guard,
+    /// cleared by everything that can change the model (a set, a refresh, a step, reset,
+    /// a restored state).
+    outputs_cached: bool,
     /// The getter of each value reference that is a Real variable (`fmi2GetReal` checks
     /// a reference and finds its getter with one lookup).
     real_getters: Vec<Option<RealGetter<M>>>,
@@ -349,6 +362,21 @@ impl<M: Model> Instance<M> {
                     _ => None,
                 })
                 .collect(),
+            output_values: vec![0.0; real_output_count::<M>()].into_boxed_slice(),
+            output_slot: {
+                let mut next = 0;
+                M::VARIABLES
+                    .iter()
+                    .map(|v| match v.access {
+                        Access::Real(..) if v.causality == Causality::Output => {
+                            next += 1;
+                            next - 1
+                        }
+                        _ => usize::MAX,
+                    })
+                    .collect()
+            },
+            outputs_cached: false,
             real_getters: M::VARIABLES
                 .iter()
                 .map(|v| match v.access {
@@ -394,6 +422,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn refresh_now(&mut self) -> Outcome {
+        self.outputs_cached = false;
         let core = &mut self.core;
         if core.needs_initialization && matches!(core.state, InitializationMode | Instantiated) {
             core.model
@@ -513,6 +542,7 @@ impl<M: Model> Instance<M> {
     }
 
     fn note_set(&mut self, v: &model_description::Var<M>) {
+        self.outputs_cached = false;
         if v.causality == Causality::Input {
             self.note_input_set();
             return;
@@ -529,6 +559,7 @@ impl<M: Model> Instance<M> {
     /// What setting any input changes: outputs must be recomputed before they are read, and
     /// before initialization is done the model must initialize itself again.
     fn note_input_set(&mut self) {
+        self.outputs_cached = false;
         match self.core.state {
             Instantiated | InitializationMode => self.core.needs_initialization = true,
             _ => {}
@@ -559,6 +590,37 @@ impl<M: Model> Instance<M> {
             self.note_set(v);
         }
         Ok(())
+    }
+
+    /// `fmi2GetReal` beyond the copy of the outputs a step left (before the first step,
+    /// after a set, references that are no Real output), out of line so that the copy
+    /// keeps a small frame.
+    #[inline(never)]
+    fn get_real_general(&mut self, vr: &[fmi2ValueReference], out: &mut [f64]) -> Outcome {
+        let getters = &self.real_getters;
+        let mut real = true;
+        for &r in vr {
+            real &= matches!(getters.get(r as usize), Some(Some(_)));
+        }
+        if real {
+            // The common call: every reference a Real. Same order as `get_values` (all
+            // checked, then brought up to date, then read), one table lookup per value.
+            self.refresh()?;
+            for (&r, slot) in vr.iter().zip(out.iter_mut()) {
+                if let Some(Some(get)) = self.real_getters.get(r as usize) {
+                    *slot = get(&self.core.model);
+                }
+            }
+            return Ok(());
+        }
+        // some reference is not a Real variable: the general path names it
+        self.get_values(
+            "fmi2GetReal",
+            model_description::VarType::Real,
+            vr,
+            out,
+            |m, v| real_getter(v)(m),
+        )
     }
 
     /// `fmi2SetReal` beyond the fast path (a parameter, a refused value or reference),
@@ -626,6 +688,14 @@ fn check_finite<M: Model>(model: &M, all: bool) -> Result<(), String> {
         }
     }
     model.check_finite()
+}
+
+/// Real outputs in the table (the length of `Instance::real_outputs`).
+fn real_output_count<M: Model>() -> usize {
+    M::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && matches!(v.access, Access::Real(..)))
+        .count()
 }
 
 fn real_getter<M>(v: &model_description::Var<M>) -> fn(&M) -> f64 {
@@ -722,6 +792,7 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn reset(&mut self) -> Outcome {
+        self.outputs_cached = false;
         self.core = Core::new();
         self.strings.clear();
         self.logger
@@ -750,21 +821,28 @@ impl<M: Model> Slave for Instance<M> {
             .model
             .check_step(h)
             .map_err(|e| rejected(format!("fmi2DoStep: {e}")))?;
+        self.outputs_cached = false;
         self.core
             .model
             .do_step(t, h)
             .map_err(|e| model_failed(format!("fmi2DoStep at t = {t}: {e}")))?;
         self.core.time = t + h;
         self.core.outputs_stale = false;
-        // The guard of every step: all Real outputs and the hidden state finite. The
-        // common case is one pass without a branch per value; only a failure walks the
-        // table to name the first offender.
+        // The guard of every step: all Real outputs and the hidden state finite, without a
+        // branch per value; only a failure walks the table to name the first offender.
+        // The values are kept for `fmi2GetReal` (`output_values`). Two passes: the getter
+        // calls alone (a call clobbers every register the test would keep), then the test
+        // over the stored values without a call in the loop.
         let model = &self.core.model;
+        for (get, value) in self.real_outputs.iter().zip(self.output_values.iter_mut()) {
+            *value = get(model);
+        }
         let outputs_finite = self
-            .real_outputs
+            .output_values
             .iter()
-            .fold(true, |ok, get| ok & get(model).is_finite());
+            .fold(true, |ok, x| ok & x.is_finite());
         if outputs_finite && model.check_finite().is_ok() {
+            self.outputs_cached = true;
             return Ok(());
         }
         check_finite(model, false)
@@ -776,30 +854,22 @@ impl<M: Model> Slave for Instance<M> {
     }
 
     fn get_real(&mut self, vr: &[fmi2ValueReference], out: &mut [f64]) -> Outcome {
-        let getters = &self.real_getters;
-        let mut real = true;
-        for &r in vr {
-            real &= matches!(getters.get(r as usize), Some(Some(_)));
-        }
-        if real {
-            // The common call: every reference a Real. Same order as `get_values` (all
-            // checked, then brought up to date, then read), one table lookup per value.
-            self.refresh()?;
+        if self.outputs_cached {
+            // After a step, nothing set since: Real outputs are the values the step's
+            // guard read (nothing is stale, so no refresh is skipped). One pass that
+            // copies as it checks; a reference that is no Real output leaves for the
+            // general path, which writes every value again (or refuses the call, and
+            // then what `out` holds is undefined for FMI).
+            let (slots, values) = (&self.output_slot, &self.output_values);
             for (&r, slot) in vr.iter().zip(out.iter_mut()) {
-                if let Some(Some(get)) = self.real_getters.get(r as usize) {
-                    *slot = get(&self.core.model);
+                match slots.get(r as usize).and_then(|&i| values.get(i)) {
+                    Some(&x) => *slot = x,
+                    None => return self.get_real_general(vr, out),
                 }
             }
             return Ok(());
         }
-        // some reference is not a Real variable: the general path names it
-        self.get_values(
-            "fmi2GetReal",
-            model_description::VarType::Real,
-            vr,
-            out,
-            |m, v| real_getter(v)(m),
-        )
+        self.get_real_general(vr, out)
     }
 
     fn get_integer(&mut self, vr: &[fmi2ValueReference], out: &mut [i32]) -> Outcome {
@@ -947,6 +1017,7 @@ impl<M: Model> Slave for Instance<M> {
     fn set_fmu_state(&mut self, source: fmi2FMUstate) -> Outcome {
         let snapshot: &Snapshot<M> = state::borrow(source)?;
         self.check_restored(&snapshot.core)?;
+        self.outputs_cached = false;
         self.core = snapshot.core.clone();
         Ok(())
     }
