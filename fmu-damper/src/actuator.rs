@@ -247,7 +247,9 @@ impl Actuator {
     }
 
     /// [`Self::advance`] without the integral of the output (one `exp_m1` per piece that a
-    /// device integrating its own state does not need).
+    /// device integrating its own state does not need). `#[inline]`: once a step, and
+    /// inlined its closure's captures stay in registers instead of going through a frame.
+    #[inline]
     pub fn advance_pieces(&mut self, t: f64, h: f64, mut piece: impl FnMut(&Segment)) {
         let end = t + h;
         let mut s = t;

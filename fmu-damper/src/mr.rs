@@ -1117,7 +1117,6 @@ impl<P: MrPhysics> Mr<P> {
         let command = command.clamp(0.0, self.i_max);
         self.command_cache = None; // the state moves
         self.actuator.record(t, command);
-        let mut actuator = std::mem::take(&mut self.actuator);
         let (v, x0) = (self.v_rel, self.deflection);
         let vf = self.velocity_factor();
         let hysteresis = match self.hysteresis {
@@ -1128,7 +1127,9 @@ impl<P: MrPhysics> Mr<P> {
         state[2] = 0.0;
         let p = &self.p;
         let i_max = self.i_max;
-        actuator.advance_pieces(t, h, |seg: &Segment| {
+        // The actuator is borrowed beside the physics (disjoint fields), not moved out and
+        // back: a `mem::take` copied its ~90 bytes twice and wrote a default every step.
+        self.actuator.advance_pieces(t, h, |seg: &Segment| {
             let piece = Piece {
                 seg: *seg,
                 t,
@@ -1140,7 +1141,6 @@ impl<P: MrPhysics> Mr<P> {
             };
             p.advance_piece(&mut state, &piece);
         });
-        self.actuator = actuator;
         self.energy += state[2];
         state[2] = 0.0;
         self.state = state;
