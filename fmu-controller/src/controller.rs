@@ -546,10 +546,11 @@ impl<L: Law> Controller<L> {
         if !L::STATELESS || self.noise_std.to_array().iter().any(|&s| s != 0.0) {
             return None;
         }
-        let tr = self
-            .trial
-            .as_ref()
-            .filter(|tr| !tr.chatter && tr.u == self.u)?;
+        // Called right after `compute`, which leaves either no trial or one computed from
+        // (or found equal to) the present inputs: `tr.u == self.u` holds, and comparing the
+        // eight inputs again cost ~25 instructions a step.
+        let tr = self.trial.as_ref().filter(|tr| !tr.chatter)?;
+        debug_assert!(tr.u == self.u);
         Some((
             Demand {
                 force: tr.raw,
