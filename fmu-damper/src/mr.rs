@@ -142,6 +142,12 @@ pub trait MrPhysics: Clone + Default + Serialize + DeserializeOwned + 'static {
         0.0
     }
 
+    /// A step length up to which the bounded-work check passes from every state and for
+    /// every input (0: none known, every step is checked in full).
+    fn always_accepted_step(&self) -> f64 {
+        0.0
+    }
+
     /// The inverse model in closed form: the current in `[0, i_max]` whose resisting force
     /// is closest to `target`, and whether `target` is out of reach (`None`: the generic
     /// search of [`Mr::command`]).
@@ -627,6 +633,17 @@ impl MrPhysics for Spencer {
         }
     }
 
+    fn always_accepted_step(&self) -> f64 {
+        // n = 2: `Mr::substeps(h)` is at most ⌈rate·h⌉ + 2 + 2·2·LAG_TRANSIENT with the
+        // constant rate of `substep_rate`, whatever the state, inputs and lag, and grows
+        // with h; one sub-step of margin for the rounding of rate·h
+        if self.n == 2.0 {
+            (MAX_SUBSTEPS - 3.0 - 4.0 * LAG_TRANSIENT) * (SPENCER_SUBSTEP / 2.0)
+        } else {
+            0.0
+        }
+    }
+
     fn inverse(&self, s: &MrState, x: f64, v: f64, target: f64, i_max: f64) -> Option<(f64, bool)> {
         // R(I) = S·(c1·N/D + k1·x) with N = α·z + c0·v + k0·(x − y) = n0 + n1·I,
         // D = c0 + c1 = d0 + d1·I > 0, c1 = c1a + c1i·I, so R(I) − target = q(I)/D(I) with
@@ -966,6 +983,10 @@ pub struct Mr<P> {
     /// [`MrPhysics::hysteresis`] of the parameters initialized with.
     #[serde(skip)]
     hysteresis: Option<Hysteresis>,
+    /// [`MrPhysics::always_accepted_step`] of the parameters initialized with (0 until
+    /// then, and in a restored state until it initializes: every step checked in full).
+    #[serde(skip)]
+    accepted_step: f64,
 }
 
 /// The Bouc–Wen MR damper of the truck study.
@@ -998,6 +1019,7 @@ impl<P: MrPhysics> Default for Mr<P> {
             command_cache: None,
             vf_cache: None,
             hysteresis: None,
+            accepted_step: 0.0,
         }
     }
 }
@@ -1165,6 +1187,11 @@ impl<P: MrPhysics> Mr<P> {
     /// Bounded work: a step the hysteresis cannot be followed through within
     /// [`MAX_SUBSTEPS`] is refused, saying which step would work.
     pub fn check_step(&self, h: f64) -> Result<(), String> {
+        // a step the parameters accept from any state (~50 instructions of the full
+        // estimate every step otherwise)
+        if h <= self.accepted_step {
+            return Ok(());
+        }
         let n = self.substeps(h);
         if n <= MAX_SUBSTEPS {
             return Ok(());
@@ -1194,6 +1221,7 @@ impl<P: MrPhysics> Mr<P> {
             return Err(self.p.too_stiff(rate, n));
         }
         self.actuator.configure(self.tau, self.delay, 0.0)?;
+        self.accepted_step = self.p.always_accepted_step();
         self.state = [0.0; 3];
         self.time = start_time;
         self.energy = 0.0;
@@ -2283,6 +2311,30 @@ mod tests {
     /// the defaults follow 1 ms steps at the largest accepted velocity. Issue 14: with the
     /// exact hysteresis (n = 2) γ, β and the velocity no longer set the work; the RK4 route
     /// (any other n) keeps the issue-10 refusals.
+    /// `check_step` lets steps up to `always_accepted_step` through without the estimate:
+    /// the estimate must accept every one of them (from any state, with the lag's
+    /// transient counted), and refuse a step not much longer.
+    #[test]
+    fn spencer_steps_accepted_without_the_estimate_pass_it() {
+        for tau in [0.0, 1e-4, Spencer::DEFAULT_TAU] {
+            let mut d = MRDamperSpencer {
+                tau,
+                ..Default::default()
+            };
+            d.initialize(0.0).unwrap();
+            let bound = d.accepted_step;
+            assert!(bound > 1.0, "{bound}");
+            for (v, x, z) in [(0.0, 0.0, 0.0), (10.0, 1.0, 1.0), (-10.0, -1.0, -1.0)] {
+                (d.v_rel, d.deflection, d.state[0]) = (v, x, z * d.p.hysteresis().limit());
+                for k in 1..=2000 {
+                    let h = bound * k as f64 / 2000.0;
+                    assert!(d.substeps(h) <= MAX_SUBSTEPS, "tau {tau} h {h}");
+                }
+                assert!(Mr::check_step(&d, 1.01 * bound).is_err());
+            }
+        }
+    }
+
     #[test]
     fn stiff_hysteresis_is_refused_and_work_is_bounded() {
         let mut d = MRDamperSpencer::default();
