@@ -381,12 +381,17 @@ pub fn cross_cargo(
             "PATH",
             std::env::join_paths(dirs).map_err(|e| e.to_string())?,
         )
-        .env_remove("RUSTUP_TOOLCHAIN");
+        .env_remove("RUSTUP_TOOLCHAIN")
+        // build-std is an unstable cargo feature; the Debian compiler is a stable build. Set
+        // for every target built with Debian's toolchain, not only those with build-std:
+        // they share target/cross and its host units (proc macros, build scripts), which
+        // cargo rebuilds when RUSTC_BOOTSTRAP changes, and with them everything above them
+        // (a win64 test build after the aarch64 build recompiled serde, fmi-cs and the
+        // rest, 205 -> 488 s).
+        .env("RUSTC_BOOTSTRAP", "1");
     }
     if *std == StdSource::BuildStd {
         cmd
-            // build-std is an unstable cargo feature; the Debian compiler is a stable build.
-            .env("RUSTC_BOOTSTRAP", "1")
             // `test` too, for the shipped build as well: a `cargo test` with build-std makes every
             // unit depend on the `test` crate, so with a different crate set here the test builds
             // of the foreign binaries (scripts/test-foreign.sh) would recompile all four FMU
