@@ -39,6 +39,15 @@ pub const EMAX: usize = 8;
 pub const RMAX: usize = 4;
 /// Maximum number of external (damper) force inputs.
 pub const UMAX: usize = 4;
+// The velocities start at index NMAX = 7, so in the 7-DOF plants the last position and the
+// first velocity share a 16-byte slot: the half truck's compiled stage reads `k[6..8]` with
+// one 16-byte load that the previous stage wrote with two 8-byte stores, which the CPU
+// cannot forward (perf: the hottest sample of the half truck follows that load). Why the
+// velocities are nevertheless not padded to index 8 (measured for issue 14): padding the
+// whole state (NMAX = 8, which changes the FMU state's byte image) gained ~3 % CPU time on
+// the half truck and nothing on the other plants; padding only working copies of the state
+// inside a step (byte image kept) cost 1-5 % more instructions and 2-12 % more CPU time in
+// every plant but the half truck, which it left flat.
 /// Length of the integrated state: q, q̇, and three energy integrals.
 pub const NY: usize = 2 * NMAX + 3;
 /// Standard gravity [m/s²].
