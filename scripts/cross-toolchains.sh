@@ -8,7 +8,6 @@ packages=(
   rustc-web cargo-web rust-web-src     # Debian's Rust 1.96 with std sources (-Zbuild-std)
   gcc-mingw-w64-x86-64 wine wine64     # win64: linker; Wine 8 runs the DLLs
   gcc-aarch64-linux-gnu libc6-dev-arm64-cross qemu-user   # aarch64-linux: linker; runner
-  libstd-rust-web-dev:arm64            # aarch64-linux: Debian's compiled std (no -Zbuild-std)
   lld llvm                             # darwin64: ld64.lld, llvm-lipo
 )
 missing=()
@@ -18,8 +17,6 @@ done
 if [ ${#missing[@]} -gt 0 ]; then
   if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     started=$(date +%s)
-    # The arm64 std is an arm64 package installed beside the amd64 toolchain (multiarch).
-    dpkg --print-foreign-architectures | grep -qx arm64 || dpkg --add-architecture arm64
     apt-get update -q >/dev/null
     DEBIAN_FRONTEND=noninteractive apt-get install -y -q --no-install-recommends "${missing[@]}" >/dev/null
     echo "cross toolchains installed in $(( $(date +%s) - started )) s: ${missing[*]}"

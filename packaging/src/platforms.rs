@@ -5,10 +5,8 @@
 //! name), the FMI 3.0 platform tuples the same binary serves, and what it may link against.
 //!
 //! A target's standard library comes from rustup when it is installed there; otherwise, when
-//! Debian's `rustc-web`/`cargo-web` are present (`/usr/bin/cargo`), from Debian's compiled std
-//! of that architecture where one is installed (`libstd-rust-web-dev:arm64`), else it is
-//! compiled from the library sources of `rust-web-src` (`/usr/lib/rustlib/src`) with
-//! `-Zbuild-std`. A platform whose
+//! Debian's `rustc-web`/`cargo-web`/`rust-web-src` are present (`/usr/bin/cargo`, the library
+//! sources in `/usr/lib/rustlib/src`), it is compiled with `-Zbuild-std`. A platform whose
 //! linker, standard library or SDK is missing is skipped with the reason, so a machine with
 //! only the host toolchain still gets linux64 FMUs.
 
@@ -159,11 +157,6 @@ impl Platform {
 pub enum StdSource {
     /// Host target, or a target whose std rustup installed: the running toolchain.
     Installed,
-    /// Debian's rustc/cargo with the target's std as Debian built it: the package
-    /// `libstd-rust-web-dev` of the target's architecture (Debian has one for aarch64,
-    /// installed beside the host's through multiarch; none for Windows or macOS). Compiling
-    /// std from source was ~40 % of a cross build of the four crates.
-    DebianInstalled,
     /// Debian's rustc/cargo compile std from source (`-Zbuild-std`).
     BuildStd,
 }
@@ -171,26 +164,12 @@ pub enum StdSource {
 const DEBIAN_CARGO: &str = "/usr/bin/cargo";
 const DEBIAN_RUSTC: &str = "/usr/bin/rustc";
 const DEBIAN_STD_SOURCE: &str = "/usr/lib/rustlib/src/rust/library/std";
-const DEBIAN_SYSROOT: &str = "/usr";
 
 fn host_rustc() -> String {
     std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into())
 }
 
-/// Whether the sysroot `sysroot` holds a compiled std for `target`.
-fn has_std(sysroot: &Path, target: &str) -> bool {
-    let lib = sysroot.join("lib/rustlib").join(target).join("lib");
-    std::fs::read_dir(lib)
-        .map(|entries| {
-            entries
-                .flatten()
-                .any(|e| e.file_name().to_string_lossy().starts_with("libstd-"))
-        })
-        .unwrap_or(false)
-}
-
-/// Whether the running toolchain has a std for `target`, else whether Debian's has one or
-/// can build one.
+/// Whether the running toolchain has a std for `target`, else whether Debian's can build one.
 pub fn std_source(target: &str) -> Result<StdSource, String> {
     let sysroot = Command::new(host_rustc())
         .args(["--print", "sysroot"])
@@ -198,14 +177,23 @@ pub fn std_source(target: &str) -> Result<StdSource, String> {
         .ok()
         .filter(|o| o.status.success())
         .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
-    if sysroot.is_some_and(|sysroot| has_std(&sysroot, target)) {
-        return Ok(StdSource::Installed);
+    if let Some(sysroot) = sysroot {
+        let lib = sysroot.join("lib/rustlib").join(target).join("lib");
+        let has_std = std::fs::read_dir(&lib)
+            .map(|entries| {
+                entries
+                    .flatten()
+                    .any(|e| e.file_name().to_string_lossy().starts_with("libstd-"))
+            })
+            .unwrap_or(false);
+        if has_std {
+            return Ok(StdSource::Installed);
+        }
     }
-    let debian = Path::new(DEBIAN_CARGO).exists() && Path::new(DEBIAN_RUSTC).exists();
-    if debian && has_std(Path::new(DEBIAN_SYSROOT), target) {
-        return Ok(StdSource::DebianInstalled);
-    }
-    if debian && Path::new(DEBIAN_STD_SOURCE).exists() {
+    if Path::new(DEBIAN_CARGO).exists()
+        && Path::new(DEBIAN_RUSTC).exists()
+        && Path::new(DEBIAN_STD_SOURCE).exists()
+    {
         return Ok(StdSource::BuildStd);
     }
     Err(format!(
@@ -363,16 +351,14 @@ pub fn cross_cargo(
             std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()),
             host_rustc(),
         ),
-        StdSource::DebianInstalled | StdSource::BuildStd => {
-            (DEBIAN_CARGO.into(), DEBIAN_RUSTC.into())
-        }
+        StdSource::BuildStd => (DEBIAN_CARGO.into(), DEBIAN_RUSTC.into()),
     };
     let mut cmd = Command::new(&cargo);
     cmd.current_dir(root)
         .env("RUSTC", &rustc)
         .args([subcommand, "--release", "--target", target, "--target-dir"])
         .arg(target_dir);
-    if *std != StdSource::Installed {
+    if *std == StdSource::BuildStd {
         // Debian's cargo must find Debian's rustc, not a rustup proxy earlier on PATH.
         let path = std::env::var_os("PATH").unwrap_or_default();
         let mut dirs = vec![PathBuf::from("/usr/bin")];
@@ -382,22 +368,14 @@ pub fn cross_cargo(
             std::env::join_paths(dirs).map_err(|e| e.to_string())?,
         )
         .env_remove("RUSTUP_TOOLCHAIN")
-        // build-std is an unstable cargo feature; the Debian compiler is a stable build. Set
-        // for every target built with Debian's toolchain, not only those with build-std:
-        // they share target/cross and its host units (proc macros, build scripts), which
-        // cargo rebuilds when RUSTC_BOOTSTRAP changes, and with them everything above them
-        // (a win64 test build after the aarch64 build recompiled serde, fmi-cs and the
-        // rest, 205 -> 488 s).
-        .env("RUSTC_BOOTSTRAP", "1");
-    }
-    if *std == StdSource::BuildStd {
-        cmd
-            // `test` too, for the shipped build as well: a `cargo test` with build-std makes every
-            // unit depend on the `test` crate, so with a different crate set here the test builds
-            // of the foreign binaries (scripts/test-foreign.sh) would recompile all four FMU
-            // libraries. It is passed as an unused, non-prelude crate: nothing of it is linked
-            // into a library (packaging's export and import checks would see it).
-            .arg("-Zbuild-std=std,panic_unwind,test");
+        // build-std is an unstable cargo feature; the Debian compiler is a stable build.
+        .env("RUSTC_BOOTSTRAP", "1")
+        // `test` too, for the shipped build as well: a `cargo test` with build-std makes every
+        // unit depend on the `test` crate, so with a different crate set here the test builds
+        // of the foreign binaries (scripts/test-foreign.sh) would recompile all four FMU
+        // libraries. It is passed as an unused, non-prelude crate: nothing of it is linked
+        // into a library (packaging's export and import checks would see it).
+        .arg("-Zbuild-std=std,panic_unwind,test");
     }
     let home = std::env::var("CARGO_HOME")
         .map(PathBuf::from)
