@@ -7,10 +7,9 @@
 #![allow(clippy::not_unsafe_ptr_arg_deref)]
 
 use crate as t2;
-use crate::{Fixture, Value};
+use crate::{Fixture, Table, Value};
 use fmi_cs::types::*;
-use fmi_cs::Model;
-use model_description::{Access, Causality, Fmi3Type};
+use model_description::{Causality, Fmi3Type, VarType};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::Path;
 use std::ptr::{null, null_mut};
@@ -325,14 +324,12 @@ impl<'a> Instance<'a> {
         }
     }
 
-    pub fn set_value<M: Model>(&self, name: &str, value: &Value) -> fmi3Status {
-        let r = t2::vr::<M>(name);
+    pub fn set_value(&self, table: &Table, name: &str, value: &Value) -> fmi3Status {
+        let r = table.vr(name);
         unsafe {
             match value {
                 Value::Real(x) => self.set_float64(&[r], &[*x]),
-                Value::Integer(x)
-                    if M::VARIABLES[r as usize].fmi3_type() == Fmi3Type::Enumeration =>
-                {
+                Value::Integer(x) if table.vars[r as usize].fmi3_type == Fmi3Type::Enumeration => {
                     (self.lib.set_int64)(self.c, &r, 1, &i64::from(*x), 1)
                 }
                 Value::Integer(x) => (self.lib.set_int32)(self.c, &r, 1, x, 1),
@@ -390,15 +387,11 @@ fn expect_error(inst: &Instance, status: fmi3Status, needle: &str) {
     );
 }
 
-fn token<M: Model>() -> String {
-    model_description::instantiation_token::<M>()
-}
-
-fn ready<'a, M: Model>(lib: &'a Library, fixture: &Fixture) -> Instance<'a> {
-    let inst = Instance::new(lib, &token::<M>());
+fn ready<'a>(table: &Table, lib: &'a Library, fixture: &Fixture) -> Instance<'a> {
+    let inst = Instance::new(lib, &table.token);
     for (name, value) in &fixture.setup {
         assert_eq!(
-            inst.set_value::<M>(name, value),
+            inst.set_value(table, name, value),
             fmi3OK,
             "setting {name}: {}",
             inst.log.texts()
@@ -410,21 +403,22 @@ fn ready<'a, M: Model>(lib: &'a Library, fixture: &Fixture) -> Instance<'a> {
 
 /// Every Real output after each of `steps` steps of `h` from `t0`, inputs driven by the
 /// fixture: the FMI 3.0 twin of [`t2::trajectory`].
-pub fn trajectory<M: Model>(
+pub fn trajectory(
+    table: &Table,
     inst: &Instance,
     fixture: &Fixture,
     t0: f64,
     steps: usize,
     h: f64,
 ) -> Vec<f64> {
-    let outputs = t2::real_outputs::<M>();
-    let time_vr = model_description::time_value_reference::<M>();
+    let outputs = table.real_outputs();
+    let time_vr = table.time_vr;
     let mut out = Vec::with_capacity(steps * outputs.len());
     let mut t = t0;
     for _ in 0..steps {
         for (name, f) in &fixture.inputs {
             assert_eq!(
-                inst.set_float64(&[t2::vr::<M>(name)], &[f(t)]),
+                inst.set_float64(&[table.vr(name)], &[f(t)]),
                 fmi3OK,
                 "{}",
                 inst.log.texts()
@@ -451,20 +445,20 @@ fn bits(v: &[f64]) -> Vec<u64> {
 }
 
 /// The whole FMI 3.0 suite for one model of a library (at `path`).
-pub fn conformance<M: Model>(path: &Path, lib2: &t2::Library, fixture: &Fixture) {
+pub fn conformance(table: &Table, path: &Path, lib2: &t2::Library, fixture: &Fixture) {
     // SAFETY: the library under test, built from this workspace.
     let lib = unsafe { Library::load(path) };
-    instantiation::<M>(&lib);
-    same_physics_as_fmi2::<M>(&lib, lib2, fixture);
-    bad_values::<M>(&lib, fixture);
-    steps_and_states::<M>(&lib, fixture);
-    fmu_state::<M>(&lib, lib2, fixture);
-    dependencies::<M>(&lib, fixture);
-    not_offered::<M>(&lib, fixture);
+    instantiation(table, &lib);
+    same_physics_as_fmi2(table, &lib, lib2, fixture);
+    bad_values(table, &lib, fixture);
+    steps_and_states(table, &lib, fixture);
+    fmu_state(table, &lib, lib2, fixture);
+    dependencies(table, &lib, fixture);
+    not_offered(table, &lib, fixture);
 }
 
-fn instantiation<M: Model>(lib: &Library) {
-    let tok = token::<M>();
+fn instantiation(table: &Table, lib: &Library) {
+    let tok = table.token.as_str();
     let (inst, log) = Instance::try_new(
         lib,
         "x",
@@ -477,13 +471,13 @@ fn instantiation<M: Model>(lib: &Library) {
         "{log}"
     );
     // The FMI 2.0 GUID is a different interface description: refused as a token.
-    let (inst, log) = Instance::try_new(lib, "x", &model_description::guid::<M>(), false, &[]);
+    let (inst, log) = Instance::try_new(lib, "x", &table.guid, false, &[]);
     assert!(inst.is_none(), "{log}");
-    let (inst, log) = Instance::try_new(lib, "", &tok, false, &[]);
+    let (inst, log) = Instance::try_new(lib, "", tok, false, &[]);
     assert!(inst.is_none() && log.contains("instanceName"), "{log}");
-    let (inst, log) = Instance::try_new(lib, "x", &tok, true, &[]);
+    let (inst, log) = Instance::try_new(lib, "x", tok, true, &[]);
     assert!(inst.is_none() && log.contains("eventModeUsed"), "{log}");
-    let (inst, log) = Instance::try_new(lib, "x", &tok, false, &[0]);
+    let (inst, log) = Instance::try_new(lib, "x", tok, false, &[0]);
     assert!(
         inst.is_none() && log.contains("requiredIntermediateVariables"),
         "{log}"
@@ -491,7 +485,7 @@ fn instantiation<M: Model>(lib: &Library) {
     // Model Exchange is not offered, and says so.
     let log = Box::<Log>::default();
     let name = CString::new("me").unwrap();
-    let t = CString::new(tok.clone()).unwrap();
+    let t = CString::new(tok).unwrap();
     let me = unsafe {
         (lib.instantiate_me)(
             name.as_ptr(),
@@ -528,7 +522,7 @@ fn instantiation<M: Model>(lib: &Library) {
     assert_eq!(unsafe { (lib.reset)(null_mut()) }, fmi3Error);
     unsafe { (lib.free_instance)(null_mut()) };
     // Messages carry the instance name (FMI 3.0's logger has no argument for it).
-    let inst = Instance::new(lib, &tok);
+    let inst = Instance::new(lib, tok);
     expect_error(
         &inst,
         inst.step(0.0, 1e-3).status,
@@ -536,26 +530,26 @@ fn instantiation<M: Model>(lib: &Library) {
     );
 }
 
-fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
-    let inst2 = t2::Instance::new(lib2, &model_description::guid::<M>());
+fn same_physics_as_fmi2(table: &Table, lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
+    let inst2 = t2::Instance::new(lib2, &table.guid);
     for (name, value) in &fixture.setup {
-        assert_eq!(t2::set_value::<M>(&inst2, name, value), fmi2OK);
+        assert_eq!(t2::set_value(table, &inst2, name, value), fmi2OK);
     }
     inst2.initialize();
-    let via2 = t2::trajectory::<M>(&inst2, fixture, 0.0, 300, 1e-3);
-    let inst3 = ready::<M>(lib, fixture);
-    let via3 = trajectory::<M>(&inst3, fixture, 0.0, 300, 1e-3);
+    let via2 = t2::trajectory(table, &inst2, fixture, 0.0, 300, 1e-3);
+    let inst3 = ready(table, lib, fixture);
+    let via3 = trajectory(table, &inst3, fixture, 0.0, 300, 1e-3);
     assert_eq!(
         bits(&via2),
         bits(&via3),
         "{}: FMI 2.0 and FMI 3.0 trajectories differ",
-        M::MODEL_IDENTIFIER
+        table.identifier
     );
     // Every other type reads the same through both ABIs.
-    for (i, v) in M::VARIABLES.iter().enumerate() {
+    for (i, v) in table.vars.iter().enumerate() {
         let r = i as u32;
-        match &v.access {
-            Access::Integer(..) if v.fmi3_type() == Fmi3Type::Int32 => {
+        match v.var_type {
+            VarType::Integer if v.fmi3_type == Fmi3Type::Int32 => {
                 let (mut a, mut b) = (0i32, 1i32);
                 unsafe {
                     assert_eq!((lib2.get_integer)(inst2.c, &r, 1, &mut a), fmi2OK);
@@ -563,7 +557,7 @@ fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &F
                 }
                 assert_eq!(a, b, "{}", v.name);
             }
-            Access::Integer(..) => {
+            VarType::Integer => {
                 // A selector: Integer in FMI 2.0, Enumeration (read as Int64) in FMI 3.0.
                 let (mut a, mut b) = (0i32, 0i64);
                 unsafe {
@@ -578,7 +572,7 @@ fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &F
                     "an Enumeration variable, not Int32",
                 );
             }
-            Access::Boolean(..) => {
+            VarType::Boolean => {
                 let (mut a, mut b) = (0i32, 7u8);
                 unsafe {
                     assert_eq!((lib2.get_boolean)(inst2.c, &r, 1, &mut a), fmi2OK);
@@ -587,7 +581,7 @@ fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &F
                 assert!(b <= 1, "fmi3Boolean is 0 or 1");
                 assert_eq!(a != 0, b != 0, "{}", v.name);
             }
-            Access::String(..) => {
+            VarType::String => {
                 let (_, a) = inst2.get_string(r);
                 let mut p: fmi3String = null();
                 assert_eq!(
@@ -602,10 +596,10 @@ fn same_physics_as_fmi2<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &F
     }
 }
 
-fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = ready::<M>(lib, fixture);
-    let n = M::VARIABLES.len() as u32;
-    let time_vr = model_description::time_value_reference::<M>();
+fn bad_values(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = ready(table, lib, fixture);
+    let n = table.vars.len() as u32;
+    let time_vr = table.time_vr;
     expect_error(
         &inst,
         inst.get_float64(&[n + 7]).0,
@@ -625,7 +619,7 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
         fmi3OK
     );
     // Types this FMU has no variables of: a clear error naming the variable.
-    let first = M::VARIABLES[0].name;
+    let first = table.vars[0].name;
     let mut f = 0f32;
     expect_error(
         &inst,
@@ -643,10 +637,10 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
         unsafe { (lib.get_clock)(inst.c, &time_vr, 1, &mut clock) },
         "no Clock variables",
     );
-    for (i, v) in M::VARIABLES.iter().enumerate() {
+    for (i, v) in table.vars.iter().enumerate() {
         let r = i as u32;
-        match (&v.access, v.causality) {
-            (Access::Real(..), Causality::Input) => {
+        match (v.var_type, v.causality) {
+            (VarType::Real, Causality::Input) => {
                 // A rejected set changes nothing, not even the valid values beside it.
                 let (_, before) = inst.get_float64(&[r]);
                 expect_error(
@@ -663,10 +657,10 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
                     &format!("'{}', a Float64 variable, not Int32", v.name),
                 );
             }
-            (Access::Real(..), Causality::Output) => {
+            (VarType::Real, Causality::Output) => {
                 expect_error(&inst, inst.set_float64(&[r], &[0.0]), v.name);
             }
-            (Access::Integer(..), _) => {
+            (VarType::Integer, _) => {
                 expect_error(&inst, inst.get_float64(&[r]).0, v.name);
             }
             _ => {}
@@ -674,8 +668,8 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
     }
     // Before initialization, a parameter's range is checked as in FMI 2.0; an Enumeration
     // value must be one of its items (Int64 values beyond Int32 included).
-    let fresh = Instance::new(lib, &token::<M>());
-    for (i, v) in M::VARIABLES.iter().enumerate() {
+    let fresh = Instance::new(lib, &table.token);
+    for (i, v) in table.vars.iter().enumerate() {
         if let Some(sel) = v.selector {
             let r = i as u32;
             for bad in [0i64, sel.items.len() as i64 + 1, i64::from(i32::MAX) + 1] {
@@ -694,9 +688,9 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
         }
     }
     drop(fresh);
-    let fresh = Instance::new(lib, &token::<M>());
-    for (i, v) in M::VARIABLES.iter().enumerate() {
-        if let (Access::Real(..), Causality::Parameter) = (&v.access, v.causality) {
+    let fresh = Instance::new(lib, &table.token);
+    for (i, v) in table.vars.iter().enumerate() {
+        if let (VarType::Real, Causality::Parameter) = (v.var_type, v.causality) {
             if let Some(hi) = v.max {
                 expect_error(
                     &fresh,
@@ -711,13 +705,13 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
     assert_eq!(fresh.step(0.0, 1e-3).status, fmi3OK);
 }
 
-fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = Instance::new(lib, &token::<M>());
+fn steps_and_states(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = Instance::new(lib, &table.token);
     expect_error(&inst, inst.step(0.0, 1e-3).status, "illegal call sequence");
     expect_error(&inst, inst.exit_init(), "illegal call sequence");
     drop(inst);
 
-    let inst = ready::<M>(lib, fixture);
+    let inst = ready(table, lib, fixture);
     expect_error(&inst, inst.enter_init(0.0, None), "illegal call sequence");
     let step = inst.step(0.0, 0.02);
     assert_eq!(
@@ -744,9 +738,9 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
     assert_eq!(inst.step(0.02, 1e-3).last_successful_time, 0.021);
 
     // A stop time given to fmi3EnterInitializationMode is enforced.
-    let stopped = Instance::new(lib, &token::<M>());
+    let stopped = Instance::new(lib, &table.token);
     for (name, value) in &fixture.setup {
-        stopped.set_value::<M>(name, value);
+        stopped.set_value(table, name, value);
     }
     assert_eq!(stopped.enter_init(0.0, Some(0.01)), fmi3OK);
     assert_eq!(stopped.exit_init(), fmi3OK, "{}", stopped.log.texts());
@@ -762,7 +756,7 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
     );
     assert_eq!(unsafe { (lib.reset)(inst.c) }, fmi3OK);
     for (name, value) in &fixture.setup {
-        inst.set_value::<M>(name, value);
+        inst.set_value(table, name, value);
     }
     inst.initialize();
     assert_eq!(inst.step(0.0, 1e-3).status, fmi3OK);
@@ -771,10 +765,10 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
     if let Some((name, value)) = &fixture.refused_by_initialize {
         // On top of the fixture's setup, as in the FMI 2.0 suite (the refused value may be
         // one the set-up profile uses).
-        let broken = Instance::new(lib, &token::<M>());
+        let broken = Instance::new(lib, &table.token);
         for (n, v) in fixture.setup.iter().chain([(*name, value.clone())].iter()) {
             assert_eq!(
-                broken.set_value::<M>(n, v),
+                broken.set_value(table, n, v),
                 fmi3OK,
                 "{}",
                 broken.log.texts()
@@ -792,14 +786,14 @@ fn steps_and_states<M: Model>(lib: &Library, fixture: &Fixture) {
     }
 }
 
-fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
+fn fmu_state(table: &Table, lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
     let h = 1e-3;
-    let inst = ready::<M>(lib, fixture);
-    let _ = trajectory::<M>(&inst, fixture, 0.0, 50, h);
+    let inst = ready(table, lib, fixture);
+    let _ = trajectory(table, &inst, fixture, 0.0, 50, h);
     let saved = inst.get_state();
-    let first = trajectory::<M>(&inst, fixture, 50.0 * h, 100, h);
+    let first = trajectory(table, &inst, fixture, 50.0 * h, 100, h);
     assert_eq!(unsafe { (lib.set_fmu_state)(inst.c, saved) }, fmi3OK);
-    let again = trajectory::<M>(&inst, fixture, 50.0 * h, 100, h);
+    let again = trajectory(table, &inst, fixture, 50.0 * h, 100, h);
     assert_eq!(
         bits(&first),
         bits(&again),
@@ -808,7 +802,7 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
 
     // Serialized through FMI 3.0, restored into a second FMI 3.0 instance...
     let bytes = inst.serialize(saved);
-    let other = ready::<M>(lib, fixture);
+    let other = ready(table, lib, fixture);
     let mut restored: fmi3FMUState = null_mut();
     assert_eq!(
         unsafe { (lib.deserialize)(other.c, bytes.as_ptr(), bytes.len(), &mut restored) },
@@ -819,7 +813,7 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
     assert_eq!(unsafe { (lib.set_fmu_state)(other.c, restored) }, fmi3OK);
     assert_eq!(
         bits(&first),
-        bits(&trajectory::<M>(&other, fixture, 50.0 * h, 100, h))
+        bits(&trajectory(table, &other, fixture, 50.0 * h, 100, h))
     );
     assert_eq!(
         unsafe { (lib.free_fmu_state)(other.c, &mut restored) },
@@ -828,14 +822,14 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
     assert!(restored.is_null());
 
     // ...and into an FMI 2.0 instance of the same library: one core, one state format.
-    let inst2 = t2::Instance::new(lib2, &model_description::guid::<M>());
+    let inst2 = t2::Instance::new(lib2, &table.guid);
     inst2.initialize();
     let (s, state2) = inst2.deserialize(&bytes);
     assert_eq!(s, fmi2OK, "{}", inst2.log.texts());
     assert_eq!(inst2.set_state(state2), fmi2OK);
     assert_eq!(
         bits(&first),
-        bits(&t2::trajectory::<M>(&inst2, fixture, 50.0 * h, 100, h))
+        bits(&t2::trajectory(table, &inst2, fixture, 50.0 * h, 100, h))
     );
     inst2.free_state(state2);
 
@@ -859,16 +853,16 @@ fn fmu_state<M: Model>(lib: &Library, lib2: &t2::Library, fixture: &Fixture) {
     assert_eq!(unsafe { (lib.free_fmu_state)(inst.c, &mut saved) }, fmi3OK);
 }
 
-fn dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = ready::<M>(lib, fixture);
-    for (i, v) in M::VARIABLES.iter().enumerate() {
+fn dependencies(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = ready(table, lib, fixture);
+    for (i, v) in table.vars.iter().enumerate() {
         let r = i as u32;
         let mut n = usize::MAX;
         assert_eq!(
             unsafe { (lib.get_number_of_variable_dependencies)(inst.c, r, &mut n) },
             fmi3OK
         );
-        let want: Vec<u32> = v.depends_on.iter().map(|d| t2::vr::<M>(d)).collect();
+        let want: Vec<u32> = v.depends_on.iter().map(|d| table.vr(d)).collect();
         assert_eq!(n, want.len(), "{}", v.name);
         let mut own = vec![9usize; n];
         let mut independents = vec![u32::MAX; n];
@@ -917,8 +911,8 @@ fn dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
     );
 }
 
-fn not_offered<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = ready::<M>(lib, fixture);
+fn not_offered(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = ready(table, lib, fixture);
     expect_error(
         &inst,
         unsafe { (lib.enter_event_mode)(inst.c) },

@@ -8,10 +8,13 @@
 
 pub mod allocations;
 pub mod fmi3;
+mod table;
+
+pub use table::{ForgedStates, Row, Table};
 
 use fmi_cs::types::*;
 use fmi_cs::Model;
-use model_description::{Access, Causality, Variability};
+use model_description::{Causality, VarType, Variability};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::path::{Path, PathBuf};
 use std::sync::Mutex;
@@ -429,10 +432,11 @@ impl Drop for Instance<'_> {
 
 /// Value references of the Real outputs of a model.
 pub fn real_outputs<M: Model>() -> Vec<u32> {
+    // Straight from the table: a Table would render both descriptions for its GUIDs.
     M::VARIABLES
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Output && matches!(v.access, Access::Real(..)))
+        .filter(|(_, v)| v.causality == Causality::Output && v.var_type() == VarType::Real)
         .map(|(i, _)| i as u32)
         .collect()
 }
@@ -465,8 +469,8 @@ pub fn vr<M: Model>(name: &str) -> u32 {
     model_description::value_reference::<M>(name).unwrap_or_else(|| panic!("no variable '{name}'"))
 }
 
-pub fn set_value<M: Model>(inst: &Instance, name: &str, value: &Value) -> fmi2Status {
-    let r = vr::<M>(name);
+pub fn set_value(table: &Table, inst: &Instance, name: &str, value: &Value) -> fmi2Status {
+    let r = table.vr(name);
     match value {
         Value::Real(x) => inst.set_reals(&[r], &[*x]),
         Value::Integer(x) => inst.set_integers(&[r], &[*x]),
@@ -476,20 +480,21 @@ pub fn set_value<M: Model>(inst: &Instance, name: &str, value: &Value) -> fmi2St
 }
 
 /// Run `steps` steps of `h` from t = 0 and return every Real output after each step.
-pub fn trajectory<M: Model>(
+pub fn trajectory(
+    table: &Table,
     inst: &Instance,
     fixture: &Fixture,
     t0: f64,
     steps: usize,
     h: f64,
 ) -> Vec<f64> {
-    let outputs = real_outputs::<M>();
+    let outputs = table.real_outputs();
     let mut out = Vec::with_capacity(steps * outputs.len());
     let mut t = t0;
     for _ in 0..steps {
         for (name, f) in &fixture.inputs {
             assert_eq!(
-                inst.set_reals(&[vr::<M>(name)], &[f(t)]),
+                inst.set_reals(&[table.vr(name)], &[f(t)]),
                 fmi2OK,
                 "{}",
                 inst.log.texts()
@@ -504,11 +509,11 @@ pub fn trajectory<M: Model>(
     out
 }
 
-fn ready<'a, M: Model>(lib: &'a Library, fixture: &Fixture) -> Instance<'a> {
-    let inst = Instance::new(lib, &model_description::guid::<M>());
+fn ready<'a>(table: &Table, lib: &'a Library, fixture: &Fixture) -> Instance<'a> {
+    let inst = Instance::new(lib, &table.guid);
     for (name, value) in &fixture.setup {
         assert_eq!(
-            set_value::<M>(&inst, name, value),
+            set_value(table, &inst, name, value),
             fmi2OK,
             "setting {name}: {}",
             inst.log.texts()
@@ -533,29 +538,30 @@ fn expect_error(inst: &Instance, status: fmi2Status, needle: &str) {
 
 /// The whole conformance suite for one model of a library.
 pub fn conformance<M: Model>(lib: &Library, fixture: &Fixture) {
-    let problems = model_description::table_problems::<M>();
-    assert!(
-        problems.is_empty(),
-        "{}: {problems:#?}",
-        M::MODEL_IDENTIFIER
-    );
-    instantiation::<M>(lib);
-    illegal_calls::<M>(lib, fixture);
-    bad_values::<M>(lib, fixture);
-    declared_dependencies::<M>(lib, fixture);
-    steps::<M>(lib, fixture);
-    any_step_size::<M>(lib, fixture);
-    error_state_and_reset::<M>(lib, fixture);
-    fmu_state::<M>(lib, fixture);
-    status_queries::<M>(lib, fixture);
-    logging::<M>(lib);
-    threads::<M>(lib, fixture);
-    // The same library through its FMI 3.0 ABI, against the FMI 2.0 results above.
-    crate::fmi3::conformance::<M>(&lib.path, lib, fixture);
+    conformance_of(&Table::of::<M>(), lib, fixture);
 }
 
-fn instantiation<M: Model>(lib: &Library) {
-    let guid = model_description::guid::<M>();
+/// [`conformance`] of the model `table` describes.
+pub fn conformance_of(table: &Table, lib: &Library, fixture: &Fixture) {
+    let problems = &table.problems;
+    assert!(problems.is_empty(), "{}: {problems:#?}", table.identifier);
+    instantiation(table, lib);
+    illegal_calls(table, lib, fixture);
+    bad_values(table, lib, fixture);
+    declared_dependencies(table, lib, fixture);
+    steps(table, lib, fixture);
+    any_step_size_of(table, lib, fixture);
+    error_state_and_reset(table, lib, fixture);
+    fmu_state(table, lib, fixture);
+    status_queries(table, lib, fixture);
+    logging(table, lib);
+    threads(table, lib, fixture);
+    // The same library through its FMI 3.0 ABI, against the FMI 2.0 results above.
+    crate::fmi3::conformance(table, &lib.path, lib, fixture);
+}
+
+fn instantiation(table: &Table, lib: &Library) {
+    let guid = table.guid.clone();
     let log = Box::<Log>::default();
     let cb = callbacks(&log);
     let name = CString::new("x").unwrap();
@@ -654,9 +660,9 @@ fn instantiation<M: Model>(lib: &Library) {
     assert!(inst.is_some(), "NULL fmuResourceLocation must be accepted");
 }
 
-fn illegal_calls<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = Instance::new(lib, &model_description::guid::<M>());
-    let outputs = real_outputs::<M>();
+fn illegal_calls(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = Instance::new(lib, &table.guid);
+    let outputs = table.real_outputs();
     expect_error(&inst, inst.step(0.0, 1e-3), "illegal call sequence");
     if !outputs.is_empty() {
         expect_error(
@@ -673,7 +679,7 @@ fn illegal_calls<M: Model>(lib: &Library, fixture: &Fixture) {
     );
     // The rejected calls left the instance usable.
     drop(inst);
-    let inst = ready::<M>(lib, fixture);
+    let inst = ready(table, lib, fixture);
     expect_error(&inst, inst.setup(0.0, None), "illegal call sequence");
     expect_error(&inst, inst.enter_init(), "illegal call sequence");
     expect_error(
@@ -687,9 +693,9 @@ fn illegal_calls<M: Model>(lib: &Library, fixture: &Fixture) {
     assert_eq!(inst.reset(), fmi2OK);
 }
 
-fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = ready::<M>(lib, fixture);
-    let n = M::VARIABLES.len() as u32;
+fn bad_values(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = ready(table, lib, fixture);
+    let n = table.vars.len() as u32;
     expect_error(&inst, inst.get_reals(&[n + 7]).0, "unknown value reference");
     expect_error(
         &inst,
@@ -705,13 +711,13 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
         unsafe { (lib.set_real)(inst.c, std::ptr::null(), 0, std::ptr::null()) },
         fmi2OK
     );
-    for (i, v) in M::VARIABLES.iter().enumerate() {
+    for (i, v) in table.vars.iter().enumerate() {
         let i = i as u32;
-        match (&v.access, v.causality, v.variability) {
-            (Access::Real(..), Causality::Output | Causality::CalculatedParameter, _) => {
+        match (v.var_type, v.causality, v.variability) {
+            (VarType::Real, Causality::Output | Causality::CalculatedParameter, _) => {
                 expect_error(&inst, inst.set_reals(&[i], &[0.0]), v.name);
             }
-            (Access::Real(..), Causality::Input, _) => {
+            (VarType::Real, Causality::Input, _) => {
                 expect_error(&inst, inst.set_reals(&[i], &[f64::NAN]), v.name);
                 expect_error(&inst, inst.set_reals(&[i], &[f64::INFINITY]), v.name);
                 if let Some(lo) = v.min {
@@ -721,10 +727,10 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
                     expect_error(&inst, inst.set_reals(&[i], &[hi + 1.0 + hi.abs()]), v.name);
                 }
             }
-            (Access::Real(..), Causality::Parameter, Variability::Fixed) => {
+            (VarType::Real, Causality::Parameter, Variability::Fixed) => {
                 expect_error(&inst, inst.set_reals(&[i], &[1.0]), "fixed parameter");
             }
-            (Access::Integer(..), _, _) => {
+            (VarType::Integer, _, _) => {
                 // An Integer value reference read as Real is refused by type.
                 expect_error(&inst, inst.get_reals(&[i]).0, v.name);
             }
@@ -733,10 +739,10 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
     }
     // A call with one bad value among good ones is refused whole: the good input before
     // the bad one keeps its value (inputs take a fast path of their own in the core).
-    let inputs = real_inputs::<M>();
+    let inputs = table.real_inputs();
     if let [first, .., last] = inputs[..] {
         let (_, before) = inst.get_reals(&[first]);
-        let v = &M::VARIABLES[first as usize];
+        let v = &table.vars[first as usize];
         let other = match (v.min, v.max) {
             (_, Some(hi)) if hi > before[0] => (before[0] + hi) / 2.0,
             (Some(lo), _) if lo < before[0] => (before[0] + lo) / 2.0,
@@ -755,9 +761,9 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
         );
     }
     // Before initialization, a parameter's range and finiteness are checked.
-    let fresh = Instance::new(lib, &model_description::guid::<M>());
-    for (i, v) in M::VARIABLES.iter().enumerate() {
-        if let (Access::Real(..), Causality::Parameter) = (&v.access, v.causality) {
+    let fresh = Instance::new(lib, &table.guid);
+    for (i, v) in table.vars.iter().enumerate() {
+        if let (VarType::Real, Causality::Parameter) = (v.var_type, v.causality) {
             expect_error(&fresh, fresh.set_reals(&[i as u32], &[f64::NAN]), v.name);
             if let Some(hi) = v.max {
                 expect_error(
@@ -776,7 +782,7 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
         }
     }
     // A selector takes only its items: the error names the variable and lists them.
-    for (i, v) in M::VARIABLES.iter().enumerate() {
+    for (i, v) in table.vars.iter().enumerate() {
         if let Some(sel) = v.selector {
             let first = format!("1 = {}", sel.items[0].name);
             for bad in [0, sel.items.len() as i32 + 1, -1, i32::MAX] {
@@ -792,11 +798,8 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
             for value in 1..=sel.items.len() as i32 {
                 assert_eq!(fresh.set_integers(&[i as u32], &[value]), fmi2OK);
             }
-            if let Access::Integer(get, _) = v.access {
-                assert_eq!(
-                    fresh.set_integers(&[i as u32], &[get(&M::default())]),
-                    fmi2OK
-                );
+            if let Value::Integer(default) = v.default {
+                assert_eq!(fresh.set_integers(&[i as u32], &[default]), fmi2OK);
             }
         }
     }
@@ -810,9 +813,9 @@ fn bad_values<M: Model>(lib: &Library, fixture: &Fixture) {
 /// (the output's `InitialUnknowns` entry: its feedthrough inputs and the parameters) and
 /// when set at a communication point (its `Outputs` entry); and no input moves a
 /// calculated parameter.
-fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
-    let vars = M::VARIABLES;
-    let real = |v: &model_description::Var<M>| matches!(v.access, Access::Real(..));
+fn declared_dependencies(table: &Table, lib: &Library, fixture: &Fixture) {
+    let vars = &table.vars;
+    let real = |v: &Row| v.var_type == VarType::Real;
     let unknowns: Vec<u32> = (0..vars.len() as u32)
         .filter(|&i| {
             let v = &vars[i as usize];
@@ -824,10 +827,10 @@ fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
         })
         .collect();
     let prepared = || {
-        let inst = Instance::new(lib, &model_description::guid::<M>());
+        let inst = Instance::new(lib, &table.guid);
         for (name, value) in &fixture.setup {
             assert_eq!(
-                set_value::<M>(&inst, name, value),
+                set_value(table, &inst, name, value),
                 fmi2OK,
                 "{}",
                 inst.log.texts()
@@ -866,7 +869,7 @@ fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
                 a[j].to_bits(),
                 b[j].to_bits(),
                 "{}: initial '{}' changed with input '{}' ({} -> {}), which it does not declare",
-                M::MODEL_IDENTIFIER,
+                table.identifier,
                 vars[u as usize].name,
                 input.name,
                 a[j],
@@ -889,7 +892,7 @@ fn declared_dependencies<M: Model>(lib: &Library, fixture: &Fixture) {
                 b[j].to_bits(),
                 "{}: '{}' changed at a communication point with input '{}', which it does not \
                  declare",
-                M::MODEL_IDENTIFIER,
+                table.identifier,
                 vars[u as usize].name,
                 input.name
             );
@@ -955,17 +958,22 @@ fn step_or_split(inst: &Instance, t: f64, h: f64, mut before_each: impl FnMut(f6
 /// through the C ABI with the fixture's inputs driven. A master's tiny last step before
 /// stopTime (OMSimulator: ~1e-12 s) must not produce a derivative blow-up.
 pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
-    let outputs = real_outputs::<M>();
+    any_step_size_of(&Table::of::<M>(), lib, fixture);
+}
+
+/// [`any_step_size`] of the model `table` describes.
+pub fn any_step_size_of(table: &Table, lib: &Library, fixture: &Fixture) {
+    let outputs = table.real_outputs();
     let check = |inst: &Instance, t: f64, h: f64| {
         let (s, y) = inst.get_reals(&outputs);
         assert_eq!(s, fmi2OK, "{}", inst.log.texts());
         for (&r, &x) in outputs.iter().zip(&y) {
-            let v = &M::VARIABLES[r as usize];
+            let v = &table.vars[r as usize];
             let bound = physical_bound(v.unit);
             assert!(
                 x.is_finite() && x.abs() <= bound,
                 "{}: '{}' = {x} {} after a step of h = {h:e} s at t = {t} (bound {bound:e})",
-                M::MODEL_IDENTIFIER,
+                table.identifier,
                 v.name,
                 v.unit
             );
@@ -973,13 +981,13 @@ pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
     };
     let drive = |inst: &Instance, t: f64| {
         for (name, f) in &fixture.inputs {
-            assert_eq!(inst.set_reals(&[vr::<M>(name)], &[f(t)]), fmi2OK);
+            assert_eq!(inst.set_reals(&[table.vr(name)], &[f(t)]), fmi2OK);
         }
     };
     let mut hs: Vec<f64> = (-12..=0).map(|e| 10f64.powi(e)).collect();
     hs.extend([3e-3, 0.3]);
     for &h in &hs {
-        let inst = ready::<M>(lib, fixture);
+        let inst = ready(table, lib, fixture);
         // A normal run up to 0.5 s, then steps of h (10 of them, and to 2 s for h >= 0.1 s).
         let mut t = 0.0;
         for _ in 0..500 {
@@ -1001,7 +1009,7 @@ pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
         x = (x ^ (x >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
         ((x ^ (x >> 31)) >> 11) as f64 / (1u64 << 53) as f64
     };
-    let inst = ready::<M>(lib, fixture);
+    let inst = ready(table, lib, fixture);
     let mut t = 0.0;
     for _ in 0..300 {
         let h = 10f64.powf(-12.0 + 12.0 * uniform());
@@ -1010,8 +1018,8 @@ pub fn any_step_size<M: Model>(lib: &Library, fixture: &Fixture) {
     }
 }
 
-fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = ready::<M>(lib, fixture);
+fn steps(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = ready(table, lib, fixture);
     expect_error(&inst, inst.step(0.0, 0.0), "communicationStepSize");
     expect_error(&inst, inst.step(0.0, -1e-3), "communicationStepSize");
     expect_error(&inst, inst.step(0.0, f64::NAN), "communicationStepSize");
@@ -1031,9 +1039,9 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     // 1e-9 accepted 0.1 s there; 1e8 rather than the issue's 1e9 s because the road's
     // sine is exact only to 5e8 s and refuses a later start).
     expect_error(&inst, inst.step(t + 1e-4 + 1e-6, 1e-4), "does not match");
-    let late = Instance::new(lib, &model_description::guid::<M>());
+    let late = Instance::new(lib, &table.guid);
     for (name, value) in &fixture.setup {
-        set_value::<M>(&late, name, value);
+        set_value(table, &late, name, value);
     }
     assert_eq!(late.setup(1e8, None), fmi2OK);
     assert_eq!(late.enter_init(), fmi2OK);
@@ -1042,7 +1050,7 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     assert_eq!(late.step(1e8, 0.1), fmi2OK, "{}", late.log.texts());
     // Points from a master accumulating t += h and from one computing t = k*h, taken in
     // turn, both stay within the tolerance (h = 1/3 us is not representable exactly).
-    let acc = ready::<M>(lib, fixture);
+    let acc = ready(table, lib, fixture);
     let h = 1e-6 / 3.0;
     let mut t_acc = 0.0;
     for k in 0..2000u32 {
@@ -1053,9 +1061,9 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     }
 
     // A stop time is enforced.
-    let inst = Instance::new(lib, &model_description::guid::<M>());
+    let inst = Instance::new(lib, &table.guid);
     for (name, value) in &fixture.setup {
-        set_value::<M>(&inst, name, value);
+        set_value(table, &inst, name, value);
     }
     assert_eq!(inst.setup(0.0, Some(0.01)), fmi2OK);
     assert_eq!(inst.enter_init(), fmi2OK);
@@ -1069,8 +1077,8 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     expect_error(&inst, inst.step(0.01, 0.001), "stopTime");
 
     // Any positive step size is accepted, however it varies (canHandleVariableCommunicationStepSize).
-    let a = ready::<M>(lib, fixture);
-    let outputs = real_outputs::<M>();
+    let a = ready(table, lib, fixture);
+    let outputs = table.real_outputs();
     let mut t = 0.0;
     for h in [1e-3, 2.5e-3, 0.5e-3, 1e-6, 0.05, 1e-3] {
         assert_eq!(a.step(t, h), fmi2OK, "step {h}: {}", a.log.texts());
@@ -1084,18 +1092,19 @@ fn steps<M: Model>(lib: &Library, fixture: &Fixture) {
     }
 }
 
-fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
+fn error_state_and_reset(table: &Table, lib: &Library, fixture: &Fixture) {
     // Reset restores every parameter and start value.
-    let inst = ready::<M>(lib, fixture);
-    let defaults = Instance::new(lib, &model_description::guid::<M>());
+    let inst = ready(table, lib, fixture);
+    let defaults = Instance::new(lib, &table.guid);
     defaults.initialize();
     assert_eq!(inst.step(0.0, 1e-3), fmi2OK);
     assert_eq!(inst.reset(), fmi2OK);
     inst.initialize();
-    let all_reals: Vec<u32> = M::VARIABLES
+    let all_reals: Vec<u32> = table
+        .vars
         .iter()
         .enumerate()
-        .filter(|(_, v)| matches!(v.access, Access::Real(..)))
+        .filter(|(_, v)| v.var_type == VarType::Real)
         .map(|(i, _)| i as u32)
         .collect();
     let (_, after_reset) = inst.get_reals(&all_reals);
@@ -1111,10 +1120,10 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
     };
     // On top of the fixture's setup (the refused value may be one the set-up profile or
     // mode uses, or a cross-check of two parameters each within its declared range alone).
-    let inst = Instance::new(lib, &model_description::guid::<M>());
+    let inst = Instance::new(lib, &table.guid);
     for (setup_name, setup_value) in fixture.setup.iter().chain([(*name, value.clone())].iter()) {
         assert_eq!(
-            set_value::<M>(&inst, setup_name, setup_value),
+            set_value(table, &inst, setup_name, setup_value),
             fmi2OK,
             "{}",
             inst.log.texts()
@@ -1125,7 +1134,7 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
     expect_error(&inst, inst.exit_init(), name);
     // In the Error state only FreeInstance, Reset and SetFMUstate are accepted.
     expect_error(&inst, inst.step(0.0, 1e-3), "illegal call sequence");
-    let outputs = real_outputs::<M>();
+    let outputs = table.real_outputs();
     if !outputs.is_empty() {
         expect_error(
             &inst,
@@ -1144,14 +1153,14 @@ fn error_state_and_reset<M: Model>(lib: &Library, fixture: &Fixture) {
     assert_eq!(inst.step(0.0, 1e-3), fmi2OK);
 }
 
-fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
+fn fmu_state(table: &Table, lib: &Library, fixture: &Fixture) {
     let h = 1e-3;
-    let inst = ready::<M>(lib, fixture);
-    let _ = trajectory::<M>(&inst, fixture, 0.0, 50, h);
+    let inst = ready(table, lib, fixture);
+    let _ = trajectory(table, &inst, fixture, 0.0, 50, h);
     let saved = inst.get_state();
-    let first = trajectory::<M>(&inst, fixture, 50.0 * h, 100, h);
+    let first = trajectory(table, &inst, fixture, 50.0 * h, 100, h);
     assert_eq!(inst.set_state(saved), fmi2OK, "{}", inst.log.texts());
-    let again = trajectory::<M>(&inst, fixture, 50.0 * h, 100, h);
+    let again = trajectory(table, &inst, fixture, 50.0 * h, 100, h);
     let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
     assert_eq!(
         bits(&first),
@@ -1161,11 +1170,11 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
 
     // Serialized, into a second instance.
     let bytes = inst.serialize(saved);
-    let other = ready::<M>(lib, fixture);
+    let other = ready(table, lib, fixture);
     let (s, restored) = other.deserialize(&bytes);
     assert_eq!(s, fmi2OK, "{}", other.log.texts());
     assert_eq!(other.set_state(restored), fmi2OK);
-    let serialized_run = trajectory::<M>(&other, fixture, 50.0 * h, 100, h);
+    let serialized_run = trajectory(table, &other, fixture, 50.0 * h, 100, h);
     assert_eq!(
         bits(&first),
         bits(&serialized_run),
@@ -1209,25 +1218,14 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
     );
     // A crafted state: a valid checksum over a payload no instance of ours wrote is still
     // checked like parameters (issue 10), and refusing it changes nothing.
-    let guid = model_description::guid::<M>();
-    let core: fmi_cs::state_codec::Core<M> =
-        fmi_cs::state_codec::deserialize(&guid, &bytes).expect("our own state decodes");
-    let mut crafted = core.clone();
-    crafted.time = f64::NAN;
-    let forged = fmi_cs::state_codec::serialize(&guid, &crafted).expect("serializes");
-    expect_error(&inst, inst.deserialize(&forged).0, "FMU state refused");
-    if let Some((v, hi, set)) =
-        M::VARIABLES
-            .iter()
-            .find_map(|v| match (v.causality, &v.access, v.max) {
-                (Causality::Parameter, Access::Real(_, Some(set)), Some(hi)) => Some((v, hi, *set)),
-                _ => None,
-            })
-    {
-        let mut crafted = core.clone();
-        set(&mut crafted.model, hi.abs() * 2.0 + 1.0);
-        let forged = fmi_cs::state_codec::serialize(&guid, &crafted).expect("serializes");
-        expect_error(&inst, inst.deserialize(&forged).0, v.name);
+    let forged = table.forge_states(&bytes);
+    expect_error(
+        &inst,
+        inst.deserialize(&forged.nan_time).0,
+        "FMU state refused",
+    );
+    if let Some((name, forged)) = &forged.parameter_out_of_range {
+        expect_error(&inst, inst.deserialize(forged).0, name);
     }
     assert_eq!(
         inst.set_state(saved),
@@ -1249,8 +1247,8 @@ fn fmu_state<M: Model>(lib: &Library, fixture: &Fixture) {
     );
 }
 
-fn status_queries<M: Model>(lib: &Library, fixture: &Fixture) {
-    let inst = ready::<M>(lib, fixture);
+fn status_queries(table: &Table, lib: &Library, fixture: &Fixture) {
+    let inst = ready(table, lib, fixture);
     assert_eq!(inst.step(0.0, 0.02), fmi2OK);
     let mut t = 0.0;
     assert_eq!(
@@ -1275,8 +1273,8 @@ fn status_queries<M: Model>(lib: &Library, fixture: &Fixture) {
     );
 }
 
-fn logging<M: Model>(lib: &Library) {
-    let guid = model_description::guid::<M>();
+fn logging(table: &Table, lib: &Library) {
+    let guid = table.guid.clone();
     // The component environment comes back, the category is never NULL, '%' survives.
     let (inst, messages) = Instance::try_new(lib, "100% inst", &guid, None);
     let inst = inst.expect("instantiate");
@@ -1318,10 +1316,10 @@ fn logging<M: Model>(lib: &Library) {
     assert!(inst.log.take().iter().all(|m| m.category != "logEvents"));
 }
 
-fn threads<M: Model>(lib: &Library, fixture: &Fixture) {
+fn threads(table: &Table, lib: &Library, fixture: &Fixture) {
     let run = || {
-        let inst = ready::<M>(lib, fixture);
-        trajectory::<M>(&inst, fixture, 0.0, 200, 1e-3)
+        let inst = ready(table, lib, fixture);
+        trajectory(table, &inst, fixture, 0.0, 200, 1e-3)
     };
     let reference = run();
     let bits: Vec<u64> = reference.iter().map(|x| x.to_bits()).collect();
@@ -1330,10 +1328,10 @@ fn threads<M: Model>(lib: &Library, fixture: &Fixture) {
             .map(|_| {
                 scope.spawn(|| {
                     let instances: Vec<Instance> =
-                        (0..13).map(|_| ready::<M>(lib, fixture)).collect();
+                        (0..13).map(|_| ready(table, lib, fixture)).collect();
                     instances
                         .iter()
-                        .map(|inst| trajectory::<M>(inst, fixture, 0.0, 200, 1e-3))
+                        .map(|inst| trajectory(table, inst, fixture, 0.0, 200, 1e-3))
                         .collect::<Vec<_>>()
                 })
             })
@@ -1348,10 +1346,11 @@ fn threads<M: Model>(lib: &Library, fixture: &Fixture) {
 
 /// Load, instantiate, step, free and unload the library `cycles` times in this process.
 pub fn load_unload_cycles<M: Model>(path: &Path, fixture: &Fixture, cycles: usize) {
+    let table = &Table::of::<M>();
     for _ in 0..cycles {
         // SAFETY: our own library.
         let lib = unsafe { Library::load(path) };
-        let inst = ready::<M>(&lib, fixture);
+        let inst = ready(table, &lib, fixture);
         assert_eq!(inst.step(0.0, 1e-3), fmi2OK);
         drop(inst);
         drop(lib);
@@ -1388,26 +1387,13 @@ pub fn c_abi_step_cost(inst: &Instance, outputs: &[u32], h: f64, steps: usize) -
         .fold(f64::INFINITY, f64::min)
 }
 
-/// [`c_abi_step_cost`] at h = 1 ms of a model with its default parameters, printed.
-pub fn report_c_abi_cost<M: Model>(lib: &Library) -> f64 {
-    let inst = Instance::new(lib, &model_description::guid::<M>());
-    inst.initialize();
-    let outputs = real_outputs::<M>();
-    let ns = c_abi_step_cost(&inst, &outputs, 1e-3, 20_000);
-    println!(
-        "C ABI fmi2DoStep + fmi2GetReal({:>2} outputs) {:<22} {ns:>9.1} ns/step",
-        outputs.len(),
-        M::MODEL_IDENTIFIER
-    );
-    ns
-}
-
 /// Value references of the Real inputs of a model.
 pub fn real_inputs<M: Model>() -> Vec<u32> {
+    // Straight from the table: a Table would render both descriptions for its GUIDs.
     M::VARIABLES
         .iter()
         .enumerate()
-        .filter(|(_, v)| v.causality == Causality::Input && matches!(v.access, Access::Real(..)))
+        .filter(|(_, v)| v.causality == Causality::Input && v.var_type() == VarType::Real)
         .map(|(i, _)| i as u32)
         .collect()
 }
