@@ -33,12 +33,15 @@ pub struct Entry {
     /// keeps the functions it points to, so every other build (the shipped libraries, the
     /// tests) would compile and carry four renderers per model that nothing calls.
     #[cfg(feature = "describe")]
+    pub renderers: Renderers,
+}
+
+/// The describe-only renderers of one model (see [`Entry::renderers`]).
+#[cfg(feature = "describe")]
+pub struct Renderers {
     pub model_description: fn() -> String,
-    #[cfg(feature = "describe")]
     pub model_description3: fn() -> String,
-    #[cfg(feature = "describe")]
     pub documentation: fn() -> String,
-    #[cfg(feature = "describe")]
     pub variables_markdown: fn() -> String,
 }
 
@@ -65,13 +68,12 @@ impl Entry {
             token_cache: OnceLock::new(),
             create: create::<M>,
             #[cfg(feature = "describe")]
-            model_description: model_description::model_description_xml::<M>,
-            #[cfg(feature = "describe")]
-            model_description3: model_description::model_description3_xml::<M>,
-            #[cfg(feature = "describe")]
-            documentation: model_description::documentation_html::<M>,
-            #[cfg(feature = "describe")]
-            variables_markdown: model_description::variables_markdown::<M>,
+            renderers: Renderers {
+                model_description: model_description::model_description_xml::<M>,
+                model_description3: model_description::model_description3_xml::<M>,
+                documentation: model_description::documentation_html::<M>,
+                variables_markdown: model_description::variables_markdown::<M>,
+            },
         }
     }
 
@@ -544,12 +546,12 @@ pub unsafe fn describe(
     };
     let answer = match item {
         0 => entry.model_identifier.to_string(),
-        1 => (entry.model_description)(),
-        2 => (entry.documentation)(),
-        3 => (entry.variables_markdown)(),
+        1 => (entry.renderers.model_description)(),
+        2 => (entry.renderers.documentation)(),
+        3 => (entry.renderers.variables_markdown)(),
         // rendered, never embedded: this is where packaging learns them
         4 => (entry.compute_guid)(),
-        5 => (entry.model_description3)(),
+        5 => (entry.renderers.model_description3)(),
         6 => (entry.compute_instantiation_token)(),
         _ => return -1,
     };
