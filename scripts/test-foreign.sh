@@ -7,17 +7,15 @@
 # Needs scripts/cross-toolchains.sh and a packaging run first.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-crates=(-p fmu-road -p fmu-plant -p fmu-damper -p fmu-controller)
-cross() { nice cargo run --release -q -p packaging -- cargo "$@"; }
+crates=(fmu-road fmu-plant fmu-damper fmu-controller)
+packaging() { nice cargo run --release -q -p packaging -- "$@"; }
 for platform in win64 aarch64-linux; do
   dir="$PWD/target/shipped/$platform"
   if [ "$platform" = win64 ]; then
     dir="Z:$(echo "$dir" | tr / '\\')"   # the Windows test program opens it through Wine
   fi
-  started=$(date +%s)
-  FMI_CS_TEST_LIBRARY_DIR="$dir" cross "$platform" test "${crates[@]}" --test conformance
-  echo "conformance suite on the shipped $platform binaries: passed in $(( $(date +%s) - started )) s"
+  FMI_CS_TEST_LIBRARY_DIR="$dir" packaging conformance "$platform" "${crates[@]}"
 done
 driver=(-p fmi-cs-testing --example cosim_driver)
 nice cargo build --profile release-test -q "${driver[@]}"   # beside the Rust tests' libraries
-cross win64 build -q "${driver[@]}"
+packaging cargo win64 build -q "${driver[@]}"

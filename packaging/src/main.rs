@@ -8,6 +8,11 @@
 //! that platform's target with the same toolchain set-up as the shipped build, and with its
 //! runner (Wine, qemu-user) as the target runner: `... cargo win64 test -p fmu-road --test
 //! conformance` runs the conformance suite as a Windows program.
+//!
+//! `cargo run --release -p packaging -- conformance <platform> <crate>...` compiles the
+//! conformance test of each crate for that platform and runs them there, side by side,
+//! against the shipped libraries in `FMI_CS_TEST_LIBRARY_DIR` (what `scripts/test-foreign.sh`
+//! does for win64 and aarch64-linux).
 
 use packaging::binary_check::{check_slices, inspect};
 use packaging::platforms::{build_shipped, toolchain, Platform, Runner, PLATFORMS};
@@ -217,18 +222,22 @@ fn run(dist: &Path, all_required: bool) -> Result<(), String> {
     Ok(())
 }
 
-/// `packaging cargo <platform> <subcommand> [args]`, for the tests of foreign binaries.
-fn cross_cargo_command(args: &[String]) -> Result<(), String> {
+/// A foreign platform set up as the shipped build had it, with its runner prepared.
+struct Foreign {
+    root: PathBuf,
+    platform: &'static Platform,
+    tools: packaging::platforms::Toolchain,
+    /// The runner's command line before the program (empty for the host).
+    runner: Vec<&'static str>,
+}
+
+fn foreign(name: &str) -> Result<Foreign, String> {
     let root = workspace_root();
-    let [platform, subcommand, rest @ ..] = args else {
-        return Err("usage: packaging cargo <platform> <subcommand> [args]".into());
-    };
-    let platform = PLATFORMS
+    let platform: &'static Platform = PLATFORMS
         .iter()
-        .find(|p| p.name == platform)
-        .ok_or_else(|| format!("unknown platform {platform}"))?;
+        .find(|p| p.name == name)
+        .ok_or_else(|| format!("unknown platform {name}"))?;
     let tools = toolchain(platform, &root)?;
-    let target_dir = root.join("target/cross");
     // The same embedded GUIDs and tokens as the shipped build of the last packaging run, so
     // that a test build for this target reuses the libraries packaging built instead of
     // recompiling fmi-cs and every FMU crate (the embedded text is part of fmi-cs's build).
@@ -245,21 +254,51 @@ fn cross_cargo_command(args: &[String]) -> Result<(), String> {
         packaging::runners::prepare_runner(&root, platform, compiler)?;
         runner = packaging::runners::runner_prefix(platform)?;
     }
-    for (target, std) in platform.rust_targets.iter().zip(&tools.std) {
-        let mut cmd = packaging::platforms::cross_cargo(
-            platform,
-            &tools,
-            target,
-            std,
-            subcommand,
-            &root,
-            &target_dir,
-        )?;
-        if !runner.is_empty() {
-            let key = target.to_ascii_uppercase().replace('-', "_");
-            cmd.env(format!("CARGO_TARGET_{key}_RUNNER"), runner.join(" "))
-                .envs(packaging::runners::runner_env(&root, platform));
+    Ok(Foreign {
+        root,
+        platform,
+        tools,
+        runner,
+    })
+}
+
+impl Foreign {
+    /// `cargo <subcommand> --release --target <target>` of each of the platform's targets.
+    fn cargo(&self, subcommand: &str) -> Result<Vec<std::process::Command>, String> {
+        let target_dir = self.root.join("target/cross");
+        let mut commands = Vec::new();
+        for (target, std) in self.platform.rust_targets.iter().zip(&self.tools.std) {
+            let mut cmd = packaging::platforms::cross_cargo(
+                self.platform,
+                &self.tools,
+                target,
+                std,
+                subcommand,
+                &self.root,
+                &target_dir,
+            )?;
+            if !self.runner.is_empty() {
+                let key = target.to_ascii_uppercase().replace('-', "_");
+                cmd.env(format!("CARGO_TARGET_{key}_RUNNER"), self.runner.join(" "))
+                    .envs(packaging::runners::runner_env(&self.root, self.platform));
+            }
+            commands.push(cmd);
         }
+        Ok(commands)
+    }
+}
+
+/// `packaging cargo <platform> <subcommand> [args]`, for the tests of foreign binaries.
+fn cross_cargo_command(args: &[String]) -> Result<(), String> {
+    let [platform, subcommand, rest @ ..] = args else {
+        return Err("usage: packaging cargo <platform> <subcommand> [args]".into());
+    };
+    let foreign = foreign(platform)?;
+    for (mut cmd, target) in foreign
+        .cargo(subcommand)?
+        .into_iter()
+        .zip(foreign.platform.rust_targets)
+    {
         let status = cmd.args(rest).status().map_err(|e| e.to_string())?;
         if !status.success() {
             return Err(format!(
@@ -270,13 +309,111 @@ fn cross_cargo_command(args: &[String]) -> Result<(), String> {
     Ok(())
 }
 
+/// `packaging conformance <platform> <crate>...`: each crate's `tests/conformance.rs` built
+/// for the platform, then all of them run at once under its runner.
+///
+/// The test programs are compiled with `-C opt-level=0`, given to the test program's own
+/// unit only (`cargo rustc`): they drive the shipped libraries through their C ABI, and
+/// their own code (the suite, the variable table, forged FMU states) is not what is
+/// tested; Rust's floating point is the same at every optimization level (no fast-math).
+/// The libraries they link (the FMU crates, fmi-cs, std) are the shipped build's, reused;
+/// only the link of each program changes, and under `--release` (thin LTO) that link
+/// re-optimized all of them: 40-78 s of compiling per crate, now 8-13 s (aarch64-linux,
+/// same run time under qemu). Run side by side, since each runner process uses one core
+/// and the plants' suite alone takes most of the time under qemu.
+fn conformance_command(args: &[String]) -> Result<(), String> {
+    let [platform, crates @ ..] = args else {
+        return Err("usage: packaging conformance <platform> <crate>...".into());
+    };
+    let foreign = foreign(platform)?;
+    let mut programs = Vec::new();
+    for krate in crates {
+        let started = std::time::Instant::now();
+        for mut cmd in foreign.cargo("rustc")? {
+            let out = cmd
+                .args(["-p", krate, "--test", "conformance"])
+                .args(["--message-format=json-render-diagnostics", "--"])
+                .arg("-Copt-level=0")
+                .stderr(std::process::Stdio::inherit())
+                .output()
+                .map_err(|e| format!("cannot run cargo: {e}"))?;
+            if !out.status.success() {
+                return Err(format!(
+                    "cargo rustc -p {krate} --test conformance failed ({})",
+                    out.status
+                ));
+            }
+            let program = test_program(&out.stdout)
+                .ok_or_else(|| format!("cargo built no conformance program for {krate}"))?;
+            programs.push((krate.as_str(), program));
+        }
+        println!(
+            "conformance suite of {krate} for {platform}: built in {:.0} s",
+            started.elapsed().as_secs_f64()
+        );
+    }
+    let started = std::time::Instant::now();
+    let runs: Vec<_> = programs
+        .iter()
+        .map(|(krate, program)| {
+            let mut cmd = if foreign.runner.is_empty() {
+                std::process::Command::new(program)
+            } else {
+                packaging::runners::foreign_command(&foreign.root, foreign.platform, program)?
+            };
+            let child = cmd
+                .stdout(std::process::Stdio::piped())
+                .stderr(std::process::Stdio::piped())
+                .spawn()
+                .map_err(|e| format!("cannot run {}: {e}", program.display()))?;
+            Ok((*krate, child))
+        })
+        .collect::<Result<_, String>>()?;
+    let mut failed = Vec::new();
+    for (krate, child) in runs {
+        let out = child.wait_with_output().map_err(|e| e.to_string())?;
+        // one program's whole output at a time, not interleaved with the others'
+        print!("{}", String::from_utf8_lossy(&out.stdout));
+        eprint!("{}", String::from_utf8_lossy(&out.stderr));
+        if !out.status.success() {
+            failed.push(format!("{krate} ({})", out.status));
+        }
+    }
+    if !failed.is_empty() {
+        return Err(format!(
+            "conformance suite failed on the {platform} binaries: {}",
+            failed.join(", ")
+        ));
+    }
+    println!(
+        "conformance suites of {} on the {platform} binaries: passed in {:.0} s",
+        crates.join(", "),
+        started.elapsed().as_secs_f64()
+    );
+    Ok(())
+}
+
+/// The test program cargo reported building, from its `--message-format=json` lines.
+fn test_program(cargo_json: &[u8]) -> Option<PathBuf> {
+    String::from_utf8_lossy(cargo_json)
+        .lines()
+        .filter_map(|line| serde_json::from_str::<serde_json::Value>(line).ok())
+        .filter(|m| m["reason"] == "compiler-artifact" && m["target"]["name"] == "conformance")
+        .find_map(|m| m["executable"].as_str().map(PathBuf::from))
+}
+
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
-    if args.first().map(String::as_str) == Some("cargo") {
-        return match cross_cargo_command(&args[1..]) {
+    let command = match args.first().map(String::as_str) {
+        Some("cargo") => Some(cross_cargo_command as fn(&[String]) -> Result<(), String>),
+        Some("conformance") => Some(conformance_command as fn(&[String]) -> Result<(), String>),
+        _ => None,
+    };
+    if let Some(command) = command {
+        return match command(&args[1..]) {
             Ok(()) => ExitCode::SUCCESS,
             Err(e) => {
-                eprintln!("packaging cargo: {e}");
+                eprintln!("packaging {}: {e}", args[0]);
                 ExitCode::FAILURE
             }
         };

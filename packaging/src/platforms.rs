@@ -5,8 +5,10 @@
 //! name), the FMI 3.0 platform tuples the same binary serves, and what it may link against.
 //!
 //! A target's standard library comes from rustup when it is installed there; otherwise, when
-//! Debian's `rustc-web`/`cargo-web`/`rust-web-src` are present (`/usr/bin/cargo`, the library
-//! sources in `/usr/lib/rustlib/src`), it is compiled with `-Zbuild-std`. A platform whose
+//! Debian's `rustc-web`/`cargo-web` are present (`/usr/bin/cargo`), from Debian's compiled std
+//! of that architecture where `scripts/cross-toolchains.sh` unpacked one into
+//! `target/debian-std` (aarch64), else it is compiled from the library sources of
+//! `rust-web-src` (`/usr/lib/rustlib/src`) with `-Zbuild-std`. A platform whose
 //! linker, standard library or SDK is missing is skipped with the reason, so a machine with
 //! only the host toolchain still gets linux64 FMUs.
 
@@ -157,6 +159,14 @@ impl Platform {
 pub enum StdSource {
     /// Host target, or a target whose std rustup installed: the running toolchain.
     Installed,
+    /// Debian's rustc/cargo with the target's std as Debian compiled it, unpacked (not
+    /// installed) into this sysroot: `libstd-rust-web-dev` of the target's architecture
+    /// (Debian has one for aarch64; none of Rust 1.96 for Windows or macOS). Compiling std
+    /// from source was ~40 % of a cross build of the four crates. Unpacked rather than
+    /// installed by multiarch: that installs arm64 `libc6` in `/lib/aarch64-linux-gnu`, which
+    /// qemu-user's guest loader then takes (through the host's `/etc/ld.so.cache`) instead
+    /// of the cross libc of `-L /usr/aarch64-linux-gnu`, and the test programs hung.
+    Sysroot(PathBuf),
     /// Debian's rustc/cargo compile std from source (`-Zbuild-std`).
     BuildStd,
 }
@@ -164,36 +174,43 @@ pub enum StdSource {
 const DEBIAN_CARGO: &str = "/usr/bin/cargo";
 const DEBIAN_RUSTC: &str = "/usr/bin/rustc";
 const DEBIAN_STD_SOURCE: &str = "/usr/lib/rustlib/src/rust/library/std";
+/// Where `scripts/cross-toolchains.sh` unpacks Debian's compiled std of other architectures.
+const DEBIAN_STD_SYSROOT: &str = "target/debian-std";
 
 fn host_rustc() -> String {
     std::env::var("RUSTC").unwrap_or_else(|_| "rustc".into())
 }
 
-/// Whether the running toolchain has a std for `target`, else whether Debian's can build one.
-pub fn std_source(target: &str) -> Result<StdSource, String> {
+/// Whether the sysroot `sysroot` holds a compiled std for `target`.
+fn has_std(sysroot: &Path, target: &str) -> bool {
+    let lib = sysroot.join("lib/rustlib").join(target).join("lib");
+    std::fs::read_dir(lib)
+        .map(|entries| {
+            entries
+                .flatten()
+                .any(|e| e.file_name().to_string_lossy().starts_with("libstd-"))
+        })
+        .unwrap_or(false)
+}
+
+/// Whether the running toolchain has a std for `target`, else whether Debian's has one
+/// (unpacked under `root`) or can build one.
+pub fn std_source(target: &str, root: &Path) -> Result<StdSource, String> {
     let sysroot = Command::new(host_rustc())
         .args(["--print", "sysroot"])
         .output()
         .ok()
         .filter(|o| o.status.success())
         .map(|o| PathBuf::from(String::from_utf8_lossy(&o.stdout).trim()));
-    if let Some(sysroot) = sysroot {
-        let lib = sysroot.join("lib/rustlib").join(target).join("lib");
-        let has_std = std::fs::read_dir(&lib)
-            .map(|entries| {
-                entries
-                    .flatten()
-                    .any(|e| e.file_name().to_string_lossy().starts_with("libstd-"))
-            })
-            .unwrap_or(false);
-        if has_std {
-            return Ok(StdSource::Installed);
-        }
+    if sysroot.is_some_and(|sysroot| has_std(&sysroot, target)) {
+        return Ok(StdSource::Installed);
     }
-    if Path::new(DEBIAN_CARGO).exists()
-        && Path::new(DEBIAN_RUSTC).exists()
-        && Path::new(DEBIAN_STD_SOURCE).exists()
-    {
+    let debian = Path::new(DEBIAN_CARGO).exists() && Path::new(DEBIAN_RUSTC).exists();
+    let unpacked = root.join(DEBIAN_STD_SYSROOT);
+    if debian && has_std(&unpacked, target) {
+        return Ok(StdSource::Sysroot(unpacked));
+    }
+    if debian && Path::new(DEBIAN_STD_SOURCE).exists() {
         return Ok(StdSource::BuildStd);
     }
     Err(format!(
@@ -259,7 +276,7 @@ pub fn toolchain(platform: &Platform, root: &Path) -> Result<Toolchain, String> 
             if platform.linker == Linker::Host {
                 Ok(StdSource::Installed)
             } else {
-                std_source(t)
+                std_source(t, root)
             }
         })
         .collect::<Result<Vec<_>, _>>()?;
@@ -351,14 +368,14 @@ pub fn cross_cargo(
             std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()),
             host_rustc(),
         ),
-        StdSource::BuildStd => (DEBIAN_CARGO.into(), DEBIAN_RUSTC.into()),
+        StdSource::Sysroot(_) | StdSource::BuildStd => (DEBIAN_CARGO.into(), DEBIAN_RUSTC.into()),
     };
     let mut cmd = Command::new(&cargo);
     cmd.current_dir(root)
         .env("RUSTC", &rustc)
         .args([subcommand, "--release", "--target", target, "--target-dir"])
         .arg(target_dir);
-    if *std == StdSource::BuildStd {
+    if *std != StdSource::Installed {
         // Debian's cargo must find Debian's rustc, not a rustup proxy earlier on PATH.
         let path = std::env::var_os("PATH").unwrap_or_default();
         let mut dirs = vec![PathBuf::from("/usr/bin")];
@@ -368,14 +385,21 @@ pub fn cross_cargo(
             std::env::join_paths(dirs).map_err(|e| e.to_string())?,
         )
         .env_remove("RUSTUP_TOOLCHAIN")
-        // build-std is an unstable cargo feature; the Debian compiler is a stable build.
-        .env("RUSTC_BOOTSTRAP", "1")
+        // build-std is an unstable cargo feature; the Debian compiler is a stable build. Set
+        // for every target built with Debian's toolchain, not only those with build-std:
+        // they share target/cross and its host units (proc macros, build scripts), which
+        // cargo rebuilds when RUSTC_BOOTSTRAP changes, and with them everything above them
+        // (a win64 test build after an aarch64 build without it recompiled serde, fmi-cs
+        // and the rest, 205 -> 488 s).
+        .env("RUSTC_BOOTSTRAP", "1");
+    }
+    if *std == StdSource::BuildStd {
         // `test` too, for the shipped build as well: a `cargo test` with build-std makes every
         // unit depend on the `test` crate, so with a different crate set here the test builds
         // of the foreign binaries (scripts/test-foreign.sh) would recompile all four FMU
         // libraries. It is passed as an unused, non-prelude crate: nothing of it is linked
         // into a library (packaging's export and import checks would see it).
-        .arg("-Zbuild-std=std,panic_unwind,test");
+        cmd.arg("-Zbuild-std=std,panic_unwind,test");
     }
     let home = std::env::var("CARGO_HOME")
         .map(PathBuf::from)
@@ -388,6 +412,11 @@ pub fn cross_cargo(
         format!("--remap-path-prefix={}=/cargo", home.display()),
         "--remap-path-prefix=/usr/lib/rustlib/src/rust=/rustc".to_string(),
     ];
+    if let StdSource::Sysroot(sysroot) = std {
+        // Target units only (CARGO_TARGET_<triple>_RUSTFLAGS): build scripts and proc macros
+        // keep the host std of Debian's own sysroot.
+        flags.push(format!("--sysroot={}", sysroot.display()));
+    }
     let key = env_key(target);
     match platform.linker {
         Linker::Host => {}
