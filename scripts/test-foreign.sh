@@ -18,4 +18,7 @@ for platform in win64 aarch64-linux; do
 done
 driver=(-p fmi-cs-testing --example cosim_driver)
 nice cargo build --profile release-test -q "${driver[@]}"   # beside the Rust tests' libraries
-packaging cargo win64 build -q "${driver[@]}"
+# The Windows driver unoptimized (its own unit only, as the conformance programs above): it is
+# a master loop around the shipped DLLs, which do the work; optimized with thin LTO its link
+# re-optimized std and fmi-cs-testing (119 s here, 4 s like this).
+packaging cargo win64 rustc -q "${driver[@]}" -- -C opt-level=0
