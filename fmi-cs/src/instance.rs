@@ -289,7 +289,7 @@ pub struct Core<M> {
 impl<M: Model> Core<M> {
     fn new() -> Self {
         Core {
-            model: M::default(),
+            model: M::fresh(),
             state: Instantiated,
             time: 0.0,
             start_time: 0.0,

@@ -43,6 +43,14 @@ pub use model_description::{self, Describe, Experiment, Item, Selector, Var};
 /// The physics side of an FMU. Inputs and parameters arrive through the setters of the
 /// variable table; the layer guarantees they are finite and within their declared range.
 pub trait Model: Describe + Clone + serde::Serialize + serde::de::DeserializeOwned {
+    /// The model of a new (or reset) instance: the defaults, initialized, as `Default`
+    /// builds them. A model whose default is costly to build (a plant: its mechanism, static
+    /// equilibrium and eigenvalue analyses) returns a copy of one built once per loaded
+    /// library instead: the same bits, without the work at every `fmi2Instantiate`.
+    fn fresh() -> Self {
+        Self::default()
+    }
+
     /// Check the parameters (cross-checks the declared ranges cannot express) and put the
     /// model into its initial state at `start_time`, outputs included. Called when
     /// initialization mode ends, and whenever values are read during initialization mode

@@ -123,6 +123,14 @@ macro_rules! plant_model {
         }
 
         impl Model for $ty {
+            fn fresh() -> Self {
+                // Built once per loaded library (~15 µs for the truck). The model holds no
+                // heap memory (arrays only), so the copy lives in the library's own static
+                // memory and goes with it when a master unloads the library (FMPy does after
+                // every instance): nothing stays behind.
+                static DEFAULT: std::sync::OnceLock<$ty> = std::sync::OnceLock::new();
+                DEFAULT.get_or_init(Self::default).clone()
+            }
             fn initialize(&mut self, start_time: f64) -> Result<(), String> {
                 self.init(start_time)
             }
