@@ -19,6 +19,6 @@ done
 driver=(-p fmi-cs-testing --example cosim_driver)
 nice cargo build --profile release-test -q "${driver[@]}"   # beside the Rust tests' libraries
 # The Windows driver unoptimized (its own unit only, as the conformance programs above): it is
-# a master loop around the shipped DLLs, which do the work; optimized with thin LTO its link
-# re-optimized std and fmi-cs-testing (119 s here, 4 s like this).
+# a master loop around the shipped DLLs, which do the work. It reuses the shipped build's std
+# and fmi-cs thanks to fmi-cs-testing's dev-dependency on fmu-road (see its Cargo.toml): 4 s.
 packaging cargo win64 rustc -q "${driver[@]}" -- -C opt-level=0

@@ -53,8 +53,11 @@ source scripts/python-env.sh
 # keep CI well under 20 minutes; every other platform must build.
 step "packaging" env FMU_PLATFORMS=linux64,win64,aarch64-linux \
   cargo run --release -p packaging -- --all-platforms
-# rust-fmi's model-description reader on every shipped description (built by cargo test).
-step "fmi-schema" cargo test --profile release-test -q -p packaging --test fmi_schema -- --ignored
+# rust-fmi's model-description reader on every shipped description: the test program cargo test
+# built, selected by name (with `-p packaging --test fmi_schema` cargo resolves the features of
+# that package alone, gets other units for serde and fmi-cs, and compiled them again: 21 s).
+step "fmi-schema" cargo test --workspace --profile release-test --lib --bins --tests -q -- \
+  --ignored --exact fmi_schema_reads_every_shipped_description_and_both_standards_declare_the_same_variables
 # The SSPs exactly as the release writes them (tests/test_ssp_dist.py reads every one).
 write_ssps() { "$COSIM" --dist dist ssp >/dev/null; }
 step "SSPs" write_ssps
