@@ -1282,6 +1282,14 @@ fn logging(table: &Table, lib: &Library) {
     assert!(messages
         .iter()
         .all(|m| m.environment == env && m.instance == "100% inst"));
+    // With logging on, the instantiation is an event naming the model (it is formatted only
+    // for a logger that shows events).
+    assert!(
+        messages.iter().any(|m| m.category == "logEvents"
+            && m.text
+                .contains(&format!("instantiated {}", table.identifier))),
+        "{messages:?}"
+    );
     expect_error(
         &inst,
         inst.set_reals(&[9999], &[0.0]),

@@ -397,7 +397,7 @@ pub fn instantiate_entry(
     token_of: fn(&Entry) -> &str,
     token: Option<&str>,
     logger: Logger,
-    resources: &str,
+    resources: &dyn std::fmt::Debug,
 ) -> *mut c_void {
     let refuse = |logger: &Logger, why: String| {
         logger.error(&format!("{function}: {why}"));
@@ -423,10 +423,15 @@ pub fn instantiate_entry(
             ),
         );
     };
-    logger.event(&format!(
-        "instantiated {} ({token_name} {token}), resources at {resources}",
-        entry.model_identifier
-    ));
+    // Formatted only for a logger that shows events: with logging off (the usual case) an
+    // instantiation formats nothing, and the first one after a load pages in no formatting
+    // code for a message nobody reads.
+    if logger.is_enabled(Category::Events) {
+        logger.event(&format!(
+            "instantiated {} ({token_name} {token}), resources at {resources:?}",
+            entry.model_identifier
+        ));
+    }
     // The core always keys FMU states by the FMI 2.0 GUID, so a state serialized through
     // one ABI restores through the other.
     let slave = (entry.create)(logger, entry.guid().to_string());

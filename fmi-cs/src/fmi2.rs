@@ -72,7 +72,7 @@ pub unsafe fn instantiate(
             |e| e.guid(),
             text(guid),
             logger,
-            &format!("{resources:?}"),
+            &resources,
         )
     })
 }

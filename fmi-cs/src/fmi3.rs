@@ -62,7 +62,7 @@ pub unsafe fn instantiate_co_simulation(
             return ptr::null_mut();
         }
         // No model needs resources: the path is reported, not opened.
-        let resources = text(resource_path).map_or("none".to_string(), |p| format!("{p:?}"));
+        let resources = text(resource_path);
         abi::instantiate_entry(
             models,
             "fmi3InstantiateCoSimulation",
