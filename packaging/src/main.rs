@@ -9,7 +9,7 @@
 //! runner (Wine, qemu-user) as the target runner: `... cargo win64 test -p fmu-road --test
 //! conformance` runs the conformance suite as a Windows program.
 //!
-//! `cargo run --release -p packaging -- conformance [--build-only] <platform> <crate>...` compiles the
+//! `cargo run --release -p packaging -- conformance <platform> <crate>...` compiles the
 //! conformance test of each crate for that platform and runs them there, side by side,
 //! against the shipped libraries in `FMI_CS_TEST_LIBRARY_DIR` (what `scripts/test-foreign.sh`
 //! does for win64 and aarch64-linux).
@@ -321,16 +321,9 @@ fn cross_cargo_command(args: &[String]) -> Result<(), String> {
 /// re-optimized all of them: 40-78 s of compiling per crate, now 8-13 s (aarch64-linux,
 /// same run time under qemu). Run side by side, since each runner process uses one core
 /// and the plants' suite alone takes most of the time under qemu.
-///
-/// With `--build-only` first, the programs are built and not run (a later call finds them
-/// built and runs them: `scripts/test-foreign.sh` runs one platform's beside another's build).
 fn conformance_command(args: &[String]) -> Result<(), String> {
-    let (build_only, args) = match args.split_first() {
-        Some((flag, rest)) if flag == "--build-only" => (true, rest),
-        _ => (false, args),
-    };
     let [platform, crates @ ..] = args else {
-        return Err("usage: packaging conformance [--build-only] <platform> <crate>...".into());
+        return Err("usage: packaging conformance <platform> <crate>...".into());
     };
     let foreign = foreign(platform)?;
     let mut programs = Vec::new();
@@ -358,9 +351,6 @@ fn conformance_command(args: &[String]) -> Result<(), String> {
             "conformance suite of {krate} for {platform}: built in {:.0} s",
             started.elapsed().as_secs_f64()
         );
-    }
-    if build_only {
-        return Ok(());
     }
     let started = std::time::Instant::now();
     let runs: Vec<_> = programs
