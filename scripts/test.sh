@@ -54,8 +54,11 @@ source scripts/python-env.sh
 step "packaging" env FMU_PLATFORMS=linux64,win64,aarch64-linux \
   cargo run --release -p packaging -- --all-platforms
 # rust-fmi's model-description reader on every shipped description: the test program cargo test
-# built, selected by name (with `-p packaging --test fmi_schema` cargo resolves the features of
-# that package alone, gets other units for serde and fmi-cs, and compiled them again: 21 s).
+# built, selected by name with cargo test's own target selection (the `-p packaging --test
+# fmi_schema` form took 21 s in a fresh clone, this one 13 s). It still recompiles fmu-road and
+# fmi-cs-testing: the workspace holds two postcard units, hence two fmi-cs units, and cargo -v
+# says fmu-road's library is dirty because "info of dependency fmi-cs changed" after the
+# narrower builds before it (road_reference); the cause of the split is not found yet.
 step "fmi-schema" cargo test --workspace --profile release-test --lib --bins --tests -q -- \
   --ignored --exact fmi_schema_reads_every_shipped_description_and_both_standards_declare_the_same_variables
 # The SSPs exactly as the release writes them (tests/test_ssp_dist.py reads every one).
