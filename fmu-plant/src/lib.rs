@@ -9,6 +9,7 @@
 // Matrix and vector code over fixed arrays reads best with explicit indices.
 #![allow(clippy::needless_range_loop)]
 
+pub mod composed;
 pub mod fmu;
 pub mod mech;
 pub mod metrics;

@@ -1,6 +1,7 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
+use crate::composed::{steps_before_composing, Composed, MAX_COMPOSED_SUBSTEPS};
 use crate::mech::{
     dof_mask, rec, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX,
     NMAX, NY,
@@ -106,6 +107,27 @@ pub struct Plant {
     /// The metrics' output values, computed once per step (a master reads them, and the
     /// guard checks them, at least once per step; each is a division or a square root).
     pub metric_out: MetricOutputs,
+    // ---- how the step is computed ----
+    /// Bits of the last communication step size, and how many steps in a row had it: a
+    /// step is composed ([`Composed`]) only after [`steps_before_composing`] steps of its
+    /// size. With the bits of the last composed size and how many sizes were composed, part
+    /// of the FMU state, so that a restored instance takes the same path, with the same
+    /// bits, as the one it was saved from.
+    pub last_step_bits: u64,
+    pub steps_at_size: u32,
+    pub last_composed_bits: u64,
+    pub sizes_composed: u32,
+    /// The composition for the current step size: a cache rebuilt from the parameters
+    /// (not part of the FMU state).
+    #[serde(skip)]
+    pub composed: Composed,
+    /// Always sub-step (tests and benchmarks compare the two paths; not a model parameter).
+    #[serde(skip)]
+    pub force_substepping: bool,
+    /// Steps taken by the composition since instantiation (a diagnostic for tests and
+    /// benchmarks; not part of the FMU state).
+    #[serde(skip)]
+    pub composed_steps: u64,
 }
 
 /// [`WkRms::rms`], [`TyreForceMetrics::rms`] and [`TyreForceMetrics::damage`] at the end
@@ -142,6 +164,13 @@ impl Default for Plant {
             wk: Default::default(),
             tyre_metrics: Default::default(),
             metric_out: MetricOutputs::default(),
+            last_step_bits: 0,
+            steps_at_size: 0,
+            last_composed_bits: 0,
+            sizes_composed: 0,
+            composed: Composed::default(),
+            force_substepping: false,
+            composed_steps: 0,
         }
     }
 }
@@ -194,6 +223,11 @@ impl Plant {
         self.points[..points.len()].copy_from_slice(points);
         self.y = [0.0; NY];
         self.t = start_time;
+        self.composed.clear();
+        self.last_step_bits = 0;
+        self.steps_at_size = 0;
+        self.last_composed_bits = 0;
+        self.sizes_composed = 0;
         self.lift_off_count = 0;
         for c in 0..self.nc {
             self.out[c].lifted = false;
@@ -262,6 +296,12 @@ impl Plant {
     /// Advance from `t` by `h` with the inputs held. No allocation. The metrics and the
     /// lift-off detection see every RK4 sub-step; the port outputs are those at `t + h`.
     pub fn step(&mut self, t: f64, h: f64) {
+        if h.to_bits() == self.last_step_bits {
+            self.steps_at_size = self.steps_at_size.saturating_add(1);
+        } else {
+            self.last_step_bits = h.to_bits();
+            self.steps_at_size = 1;
+        }
         // Friction is a parameter: without it the force loop is compiled without tanh.
         if self.mech.has_friction() {
             self.step_layout::<true>(t, h)
@@ -283,8 +323,32 @@ impl Plant {
 
     /// [`Plant::step`] with the force loop of layout `L`.
     fn step_with<L: Layout, const FRICTION: bool>(&mut self, t: f64, h: f64) {
-        self.t = t;
         let n = self.substeps(h);
+        if !FRICTION
+            && !self.force_substepping
+            && n <= MAX_COMPOSED_SUBSTEPS
+            && self.steps_at_size
+                > steps_before_composing(h.to_bits(), self.last_composed_bits, self.sizes_composed)
+        {
+            if self.last_composed_bits != h.to_bits() || self.sizes_composed == 0 {
+                self.last_composed_bits = h.to_bits();
+                self.sizes_composed = self.sizes_composed.saturating_add(1);
+            }
+            if !self.composed.built_for(h) {
+                self.composed.build(
+                    &self.mech,
+                    &self.points[..self.np.min(PMAX)],
+                    &self.corners[..self.nc.min(CMAX)],
+                    h,
+                    n,
+                );
+            }
+            if self.composed.usable() && self.composed_step::<L>(t, h, n) {
+                self.composed_steps += 1;
+                return;
+            }
+        }
+        self.t = t;
         let hs = h / n as f64;
         let mut k = [0.0; NY];
         let mut elements = [ElementState::default(); EMAX];
@@ -343,18 +407,7 @@ impl Plant {
             } else {
                 self.sample(&elements, &point_dofs);
             }
-            match &mut lockstep {
-                Some(l) => {
-                    let w = l.advance(t + tau);
-                    for p in 0..self.np.min(PMAX) {
-                        self.wk[p].update_lockstep(w, self.acc[p]);
-                    }
-                    for c in 0..self.nc.min(CMAX) {
-                        self.tyre_metrics[c].update_lockstep(w, self.out[c].f_tyre_dyn);
-                    }
-                }
-                None => self.update_metrics(t + tau),
-            }
+            self.update_metrics_at(&mut lockstep, t + tau);
         }
         if let Some(l) = lockstep {
             l.end(
@@ -363,6 +416,80 @@ impl Plant {
             );
         }
         self.refresh_metric_outputs();
+    }
+
+    /// [`Plant::step_with`] by the composition built for `h` (`n` sub-steps), if every tyre
+    /// stays on the road over the step (else nothing is changed and it returns false). The
+    /// same samples, outputs and state as the sub-stepping, up to rounding.
+    fn composed_step<L: Layout>(&mut self, t: f64, h: f64, n: usize) -> bool {
+        let c = &self.composed;
+        let x0 = c.start_vector(&self.y, &self.inp.z_road, &self.inp.dz_road, &self.inp.u);
+        if !c.stays_in_contact(&x0) {
+            return false;
+        }
+        self.t = t;
+        let hs = h / n as f64;
+        let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
+        let mut lockstep = Lockstep::begin(&self.wk[..np], &self.tyre_metrics[..nc], t, hs, n);
+        for s in 0..n - 1 {
+            let signals = self.composed.signals(s, &x0);
+            self.acc[..np].copy_from_slice(&signals[..np]);
+            for c in 0..nc {
+                let o = &mut self.out[c];
+                o.f_tyre_dyn = signals[np + c];
+                // (no tyre leaves the road in this step)
+                if self.corners[c].tyre.is_some() {
+                    o.lifted = false;
+                }
+            }
+            let tau = (s + 1) as f64 * hs;
+            self.update_metrics_at(&mut lockstep, t + tau);
+        }
+        let (end, growth) = self.composed.end_state(&x0);
+        let dofs = self.composed.dofs();
+        self.y[..dofs].copy_from_slice(&end[..dofs]);
+        self.y[NMAX..NMAX + dofs].copy_from_slice(&end[dofs..2 * dofs]);
+        for m in 0..3 {
+            self.y[2 * NMAX + m] += growth[m];
+        }
+        // The end of the step as the sub-stepping ends it: one derivative evaluation gives
+        // the accelerations and every element's state for the outputs.
+        let tau = n as f64 * hs;
+        let mut k = [0.0; NY];
+        let mut elements = [ElementState::default(); EMAX];
+        self.mech.derivative_recorded::<L, { rec::ALL }, false>(
+            &self.y,
+            &self.inp,
+            tau,
+            &mut k,
+            &mut elements,
+        );
+        self.qdd.copy_from_slice(&k[NMAX..2 * NMAX]);
+        self.fill_from(&elements);
+        self.update_metrics_at(&mut lockstep, t + tau);
+        if let Some(l) = lockstep {
+            l.end(&mut self.wk[..np], &mut self.tyre_metrics[..nc]);
+        }
+        self.refresh_metric_outputs();
+        true
+    }
+
+    /// Give the metrics the current signals as the sample at `t` (by the lockstep path
+    /// where it applies).
+    #[inline(always)]
+    fn update_metrics_at(&mut self, lockstep: &mut Option<Lockstep>, t: f64) {
+        match lockstep {
+            Some(l) => {
+                let w = l.advance(t);
+                for p in 0..self.np.min(PMAX) {
+                    self.wk[p].update_lockstep(w, self.acc[p]);
+                }
+                for c in 0..self.nc.min(CMAX) {
+                    self.tyre_metrics[c].update_lockstep(w, self.out[c].f_tyre_dyn);
+                }
+            }
+            None => self.update_metrics(t),
+        }
     }
 
     /// The signals the metrics and the lift-off counter need, from the element states of

@@ -341,8 +341,26 @@ fn full_car_contains_half_car_modes_and_symmetric_road_gives_no_roll() {
             "half car mode {f} missing"
         );
     }
-    // Symmetric road: left = right on each axle -> roll stays zero.
+    // Symmetric road: left = right on each axle -> roll stays zero. Sub-stepped, every
+    // operation is mirrored left/right, so the claim is exact; composed, the left and right
+    // rows of the step matrix sum in different orders and roll stays at rounding level.
+    let (sub_roll, sub_heave, sub_asym) = symmetric_road_roll(true);
+    println!("symmetric road, sub-stepped: max |roll| {sub_roll:e} (heave {sub_heave:e}), max |left - right| deflection {sub_asym:e}");
+    assert!(sub_heave > 1e-3);
+    assert!(sub_roll < 1e-15);
+    assert_eq!(sub_asym, 0.0);
+    let (com_roll, com_heave, com_asym) = symmetric_road_roll(false);
+    println!("symmetric road, composed: max |roll| {com_roll:e} (heave {com_heave:e}), max |left - right| deflection {com_asym:e}");
+    assert!(com_heave > 1e-3);
+    assert!(com_roll < 1e-13, "{com_roll:e}");
+    assert!(com_asym < 1e-15, "{com_asym:e}");
+}
+
+/// Largest |roll angle or acceleration|, largest |heave| and largest left/right difference
+/// of the front deflections over 3 s of a left/right symmetric road.
+fn symmetric_road_roll(force_substepping: bool) -> (f64, f64, f64) {
     let mut m = FullCar::default();
+    m.plant.force_substepping = force_substepping;
     m.p.front = with_c(m.p.front, 980.0);
     m.p.rear = with_c(m.p.rear, 1500.0);
     m.p.front.k_s = 20000.0; // asymmetric front/rear, still left/right symmetric
@@ -350,6 +368,7 @@ fn full_car_contains_half_car_modes_and_symmetric_road_gives_no_roll() {
     let h = 1e-3;
     let mut max_roll: f64 = 0.0;
     let mut max_heave: f64 = 0.0;
+    let mut max_asymmetry: f64 = 0.0;
     for k in 0..3000 {
         let t = k as f64 * h;
         let zf = 0.02 * (TWO_PI * 1.3 * t).sin();
@@ -362,11 +381,10 @@ fn full_car_contains_half_car_modes_and_symmetric_road_gives_no_roll() {
         m.do_step(t, h).unwrap();
         max_roll = max_roll.max(m.plant.y[2].abs()).max(m.plant.qdd[2].abs());
         max_heave = max_heave.max(m.plant.y[0].abs());
-        assert_eq!(m.plant.out[0].deflection, m.plant.out[1].deflection);
+        max_asymmetry =
+            max_asymmetry.max((m.plant.out[0].deflection - m.plant.out[1].deflection).abs());
     }
-    println!("symmetric road: max |roll| {max_roll:e} (heave {max_heave:e})");
-    assert!(max_heave > 1e-3);
-    assert!(max_roll < 1e-15);
+    (max_roll, max_heave, max_asymmetry)
 }
 
 #[test]
@@ -928,45 +946,72 @@ fn output_fingerprint<M: Model>(setup: impl Fn(&mut M)) -> (u64, i64) {
     (hash, lift_offs)
 }
 
-/// The outputs of all six plants over 3000 steps, bit for bit, as computed before the
-/// step-cost work of issue 14 (the mechanics, metrics and outputs were restructured for
-/// speed without changing a number). Hashes of libm results (sin, tanh, exp): pinned for
-/// the platform CI runs on.
+/// The outputs of all six plants over 3000 steps, bit for bit. With the composed step of
+/// issue 14 switched off (`force_substepping`) they are those computed before the step-cost
+/// work (the mechanics, metrics and outputs were restructured for speed without changing a
+/// number). The default path composes the sub-steps of linear plants into one matrix
+/// product per step: the same RK4 in exact arithmetic, different rounding (checked against
+/// sub-stepping in `composed_step_agrees_with_substepping`); its bits are pinned separately
+/// so that a change to it shows. HalfCar, FullCar and Seat are set up with friction, which
+/// never composes, so their two hashes are the same. Hashes of libm results (sin, tanh,
+/// exp): pinned for the platform CI runs on.
 #[test]
 #[cfg(all(target_os = "linux", target_arch = "x86_64"))]
 fn outputs_bit_identical_over_3000_steps() {
-    let with_friction = |a: Axle| Axle {
-        f_r: 60.0,
-        c_bound: 700.0,
-        c_rebound: 1900.0,
-        c_t: 150.0,
-        ..a
-    };
-    let got = [
-        ("QuarterCar", output_fingerprint::<QuarterCar>(|_| {})),
-        (
-            "HalfCar",
-            output_fingerprint::<HalfCar>(|m| m.p.front = with_friction(m.p.front)),
-        ),
-        ("Motorcycle", output_fingerprint::<Motorcycle>(|_| {})),
-        (
-            "FullCar",
-            output_fingerprint::<FullCar>(|m| m.p.rear = with_friction(m.p.rear)),
-        ),
-        ("HalfTruck", output_fingerprint::<HalfTruck>(|_| {})),
-        (
-            "Seat",
-            output_fingerprint::<Seat>(|m| {
-                m.p.f_r = 20.0;
-                m.p.c_bound = 150.0;
-                m.p.c_rebound = 300.0;
-            }),
-        ),
-    ];
-    for (name, (hash, lifts)) in &got {
-        println!("{name}: {hash:#018x}, {lifts} lift-offs");
+    fn fingerprints(substep: bool) -> [(&'static str, (u64, i64)); 6] {
+        let with_friction = |a: Axle| Axle {
+            f_r: 60.0,
+            c_bound: 700.0,
+            c_rebound: 1900.0,
+            c_t: 150.0,
+            ..a
+        };
+        [
+            (
+                "QuarterCar",
+                output_fingerprint::<QuarterCar>(|m| m.plant.force_substepping = substep),
+            ),
+            (
+                "HalfCar",
+                output_fingerprint::<HalfCar>(|m| {
+                    m.plant.force_substepping = substep;
+                    m.p.front = with_friction(m.p.front)
+                }),
+            ),
+            (
+                "Motorcycle",
+                output_fingerprint::<Motorcycle>(|m| m.plant.force_substepping = substep),
+            ),
+            (
+                "FullCar",
+                output_fingerprint::<FullCar>(|m| {
+                    m.plant.force_substepping = substep;
+                    m.p.rear = with_friction(m.p.rear)
+                }),
+            ),
+            (
+                "HalfTruck",
+                output_fingerprint::<HalfTruck>(|m| m.plant.force_substepping = substep),
+            ),
+            (
+                "Seat",
+                output_fingerprint::<Seat>(|m| {
+                    m.plant.force_substepping = substep;
+                    m.p.f_r = 20.0;
+                    m.p.c_bound = 150.0;
+                    m.p.c_rebound = 300.0;
+                }),
+            ),
+        ]
     }
-    let want: [u64; 6] = [
+    let substepped = fingerprints(true);
+    let composed = fingerprints(false);
+    for ((name, (sub, lifts)), (_, (com, com_lifts))) in substepped.iter().zip(&composed) {
+        println!(
+            "{name}: sub-stepped {sub:#018x} ({lifts} lift-offs), composed {com:#018x} ({com_lifts} lift-offs)"
+        );
+    }
+    let want_substepped: [u64; 6] = [
         0xf207811d641438b0,
         0x7a5ed3d5783c49e4,
         0x3cd3f831202b92e2,
@@ -974,8 +1019,19 @@ fn outputs_bit_identical_over_3000_steps() {
         0x806dd8355e80afcf,
         0x0df332c54167324b,
     ];
-    for ((name, (hash, _)), want) in got.iter().zip(want) {
-        assert_eq!(*hash, want, "{name}: outputs changed");
+    let want_composed: [u64; 6] = [
+        0xba91ccfa296a29da,
+        0x7a5ed3d5783c49e4,
+        0x46af75421cf2b86c,
+        0xeb25ac47de33b011,
+        0xe78768b88ec8c893,
+        0x0df332c54167324b,
+    ];
+    for ((name, (hash, _)), want) in substepped.iter().zip(want_substepped) {
+        assert_eq!(*hash, want, "{name}: sub-stepped outputs changed");
+    }
+    for ((name, (hash, _)), want) in composed.iter().zip(want_composed) {
+        assert_eq!(*hash, want, "{name}: composed outputs changed");
     }
 }
 
@@ -1069,4 +1125,169 @@ fn compiled_layout_requires_unit_first_coefficients() {
     }
     let mut m = b.mech.clone();
     assert!(m.use_layout::<HalfTruckLayout>());
+}
+
+/// Drive every Real input of `m` at time `t` as [`output_fingerprint`] does, the road
+/// heights with amplitude `road` [m], the damper forces with `force` [N].
+fn drive_inputs<M: Model>(m: &mut M, t: f64, road: f64, force: f64) {
+    use fmi_cs::model_description::{Access, Causality};
+    for (i, v) in M::VARIABLES.iter().enumerate() {
+        if v.causality != Causality::Input {
+            continue;
+        }
+        let Access::Real(_, Some(set)) = v.access else {
+            continue;
+        };
+        let (w, ph) = (TWO_PI * (1.3 + 0.9 * i as f64), 0.7 * i as f64);
+        let x = if v.name.ends_with(".z_road") {
+            road * (w * t + ph).sin()
+        } else if v.name.ends_with(".dz_road") {
+            road * w * (w * t + ph).cos()
+        } else {
+            force * (0.5 * w * t + ph).sin()
+        };
+        set(m, x);
+    }
+}
+
+/// Largest difference of every Real output between the composed step and the RK4
+/// sub-stepping over `steps` steps of `h`, each relative to that output's largest
+/// magnitude over the run; and how many steps were composed.
+fn composed_against_substepped<M: Model>(
+    plant: fn(&mut M) -> &mut Plant,
+    (road, force): (f64, f64),
+    h: f64,
+    steps: usize,
+) -> (f64, String, u64, i32) {
+    use fmi_cs::model_description::{Access, Causality};
+    let (mut a, mut b) = (M::default(), M::default());
+    a.initialize(0.0).unwrap();
+    b.initialize(0.0).unwrap();
+    plant(&mut b).force_substepping = true;
+    let outputs: Vec<_> = M::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output)
+        .filter_map(|v| match v.access {
+            Access::Real(get, _) => Some((v.name, get)),
+            _ => None,
+        })
+        .collect();
+    let mut largest = vec![0.0f64; outputs.len()];
+    let mut diff = vec![0.0f64; outputs.len()];
+    for k in 0..steps {
+        let t = k as f64 * h;
+        drive_inputs(&mut a, t, road, force);
+        drive_inputs(&mut b, t, road, force);
+        a.do_step(t, h).unwrap();
+        b.do_step(t, h).unwrap();
+        for (o, (_, get)) in outputs.iter().enumerate() {
+            let (x, y) = (get(&a), get(&b));
+            largest[o] = largest[o].max(y.abs());
+            diff[o] = diff[o].max((x - y).abs());
+        }
+    }
+    let (mut worst, mut name) = (0.0, String::new());
+    for o in 0..outputs.len() {
+        let rel = if largest[o] > 0.0 {
+            diff[o] / largest[o]
+        } else {
+            diff[o]
+        };
+        if rel > worst {
+            (worst, name) = (rel, outputs[o].0.to_string());
+        }
+    }
+    let composed = plant(&mut a).composed_steps;
+    assert_eq!(plant(&mut b).composed_steps, 0);
+    assert_eq!(
+        plant(&mut a).lift_off_count,
+        plant(&mut b).lift_off_count,
+        "{}: lift-offs",
+        M::MODEL_IDENTIFIER
+    );
+    (worst, name, composed, plant(&mut b).lift_off_count)
+}
+
+/// The composed step ([`crate::composed`]) gives the RK4 sub-stepping's outputs up to
+/// rounding, for every plant the composition applies to (the defaults: no friction, no
+/// bilinear damping):
+/// - tyres on the road (roads of 1 mm at the fingerprint's frequencies, damper forces of
+///   20 N: no lift-off), 100 s of 1 ms steps and 20 s of 0.5 ms and 2 ms steps, all but the first
+///   steps composed: every Real output within `2e-15 × steps` of its largest magnitude over
+///   the run. The difference grows with the number of steps, not with the motion: the
+///   default plants without their damper input are undamped or nearly so, and in an
+///   undamped oscillation a rounding difference of the step map accumulates as a phase
+///   difference (measured on the quarter car: 1.8e-13 after 1 000 steps, 1.4e-12 after
+///   10 000, 1.5e-11 after 100 000, ~1.5e-16 per step). RK4's own phase error per step at
+///   these sub-steps is ~1e-13 (`(ω·hs)⁵/120` per sub-step at the 10 Hz wheel hop), some
+///   hundred times more;
+/// - tyres leaving the road (the fingerprint's 4 cm and 800 N): over 2 s, within 1e-9, the
+///   same lift-offs. Repeated lift-off makes the motion sensitive to its start: over longer
+///   runs any rounding difference grows (measured: the quarter car's 1e-15 m became 1e-5 m
+///   after 40 s and 200 lift-offs), as it would between two compilers.
+#[test]
+fn composed_step_agrees_with_substepping() {
+    fn check<M: Model>(plant: fn(&mut M) -> &mut Plant) {
+        let on_road = (0.001, 20.0);
+        let lifting = (0.04, 800.0);
+        for (drive, h, steps, tolerance) in [
+            (on_road, 1e-3, 100_000, 2e-15 * 100_000.0),
+            (on_road, 5e-4, 40_000, 2e-15 * 40_000.0),
+            (on_road, 2e-3, 10_000, 2e-15 * 10_000.0),
+            (lifting, 1e-3, 2_000, 1e-9),
+        ] {
+            let (worst, name, composed, lifts) =
+                composed_against_substepped::<M>(plant, drive, h, steps);
+            println!(
+                "{:<10} road {} m, h {h} s: {composed} of {steps} steps composed, {lifts} \
+                 lift-offs, largest difference {worst:.2e} ({name})",
+                M::MODEL_IDENTIFIER,
+                drive.0
+            );
+            let id = M::MODEL_IDENTIFIER;
+            assert!(worst < tolerance, "{id}: {name} differs by {worst:e}");
+            if drive == on_road {
+                assert!(composed as usize >= steps - 10, "{id}: {composed} composed");
+                assert_eq!(lifts, 0, "{id}");
+            } else {
+                assert!(composed > 0, "{id}: none composed");
+            }
+        }
+    }
+    check::<QuarterCar>(|m| &mut m.plant);
+    check::<HalfCar>(|m| &mut m.plant);
+    check::<Motorcycle>(|m| &mut m.plant);
+    check::<FullCar>(|m| &mut m.plant);
+    check::<HalfTruck>(|m| &mut m.plant);
+    check::<Seat>(|m| &mut m.plant);
+}
+
+/// A step size is composed after 3 steps of it; a new size after twice as many steps as the
+/// size before it, so that a master alternating between sizes in short runs does not pay
+/// for a build at every change (and the same size after a break is composed again after 3).
+#[test]
+fn composition_waits_longer_for_each_new_step_size() {
+    let mut m = QuarterCar::default();
+    m.init(0.0).unwrap();
+    let mut t = 0.0;
+    let mut run = |m: &mut QuarterCar, h: f64, steps: usize| {
+        let before = m.plant.composed_steps;
+        for _ in 0..steps {
+            drive_inputs(m, t, 0.001, 20.0);
+            m.do_step(t, h).unwrap();
+            t += h;
+        }
+        m.plant.composed_steps - before
+    };
+    // Steps 4..=10 of the first size.
+    assert_eq!(run(&mut m, 1e-3, 10), 7);
+    // A second size: after 6 steps.
+    assert_eq!(run(&mut m, 5e-4, 10), 4);
+    // Back to the first (no longer the last composed): after 12, counted across both runs.
+    assert_eq!(run(&mut m, 1e-3, 10), 0);
+    assert_eq!(run(&mut m, 1e-3, 10), 8);
+    // A break of 2 steps of another size, then the last composed size again: after 3.
+    assert_eq!(run(&mut m, 2e-3, 2), 0);
+    assert_eq!(run(&mut m, 1e-3, 10), 7);
+    assert_eq!(m.plant.sizes_composed, 3);
 }
