@@ -16,7 +16,10 @@
 //! - the three energy integrals (road work, damper work, dissipation): RK4 integrates
 //!   powers that are products of two linear quantities (force × road rate, external force ×
 //!   velocity, `c·v²`) at every stage point, so each integral grows by a quadratic form
-//!   `x₀ᵀ Q x₀` with `Q = Σ_s Φ_sᵀ (hs/6·Σ_j w_j S_jᵀ P S_j) Φ_s`.
+//!   `x₀ᵀ Q x₀` with `Q = Σ_s Φ_sᵀ (hs/6·Σ_j w_j S_jᵀ P S_j) Φ_s`. A road rate and an
+//!   external force are held over the step, so the two works are each such constant times
+//!   a linear form of `x₀` (their `Q` has rows and columns only for those constants, which
+//!   the build checks); the dissipation is a full quadratic form.
 //!
 //! These are built once for a step size (a fraction of a millisecond), after which a step
 //! is a few hundred independent multiply-adds instead of a chain of forty derivative
@@ -62,8 +65,10 @@ const W: usize = 2 * NMAX + 2 * RMAX + UMAX;
 /// Signals sampled after every sub-step: the measuring points' accelerations, then each
 /// corner's dynamic tyre force (at most 3 + 4, padded to 8 lanes).
 const SIG: usize = 8;
-/// Products `x_i x_j`, `i ≤ j`, of the quadratic forms.
+/// Products `x_i x_j`, `i ≤ j`, of the dissipation's quadratic form.
 const PAIRS: usize = W * (W + 1) / 2;
+/// Linear forms of the two works: one per road rate and one per external force.
+const WORK: usize = RMAX + UMAX;
 /// A tyre's total force must stay above this fraction of its static load at every stage
 /// point of the bound: far above the rounding of the bound itself (~1e-15 of the terms).
 const CONTACT_MARGIN: f64 = 1e-6;
@@ -89,8 +94,15 @@ pub struct Composed {
     /// `signals[s][k][j]`: coefficient of `x₀[k]` in signal `j` after sub-step `s + 1`.
     signals: [[[f64; SIG]; W]; MAX_COMPOSED_SUBSTEPS - 1],
     /// Coefficient of the product `x_i x_j` (pairs `i ≤ j` in row order) in the step's
-    /// growth of energy integral `m` (lane 3 unused).
-    energy: [[f64; 4]; PAIRS],
+    /// growth of the dissipated energy.
+    dissipation: [f64; PAIRS],
+    /// `work[k][l]`: coefficient of `x₀[k]` in linear form `l` of the works; the step's
+    /// road work is `Σ x₀[work_column[l]]·form_l` over the first `road_forms` forms, the
+    /// damper work the same over the next `force_forms`.
+    work: [[f64; WORK]; W],
+    work_column: [usize; WORK],
+    road_forms: usize,
+    force_forms: usize,
     /// Signals in use (measuring points + corners).
     signal_count: usize,
     /// Tyres checked for contact.
@@ -116,7 +128,11 @@ impl Default for Composed {
             forces: 0,
             end: [[0.0; 2 * NMAX]; W],
             signals: [[[0.0; SIG]; W]; MAX_COMPOSED_SUBSTEPS - 1],
-            energy: [[0.0; 4]; PAIRS],
+            dissipation: [0.0; PAIRS],
+            work: [[0.0; WORK]; W],
+            work_column: [0; WORK],
+            road_forms: 0,
+            force_forms: 0,
             signal_count: 0,
             tyres: 0,
             contact_f0: [[0.0; CMAX]; W],
@@ -401,20 +417,47 @@ impl Composed {
             }
         }
         let mut pair = 0;
+        let dissipation = &energy[2];
         for i in 0..w {
             for j in i..w {
-                for m in 0..3 {
-                    let e = &energy[m];
-                    self.energy[pair][m] = if i == j {
-                        e[(i, i)]
-                    } else {
-                        e[(i, j)] + e[(j, i)]
-                    };
-                }
-                self.energy[pair][3] = 0.0;
+                self.dissipation[pair] = if i == j {
+                    dissipation[(i, i)]
+                } else {
+                    dissipation[(i, j)] + dissipation[(j, i)]
+                };
                 pair += 1;
             }
         }
+        // x₀ᵀQx₀ = Σ_{d∈D} x_d·(Σ_{j∉D} (q_dj + q_jd)·x_j + Σ_{d'∈D} q_dd'·x_d') where Q has
+        // entries only in the rows and columns D of the held quantities; in floating point
+        // too, those rows of every Φ_s and S_j are exact unit rows, so the rest is exactly 0.
+        let held = [(0, col_dz, roads), (1, col_u, forces)];
+        for (m, first, count) in held {
+            let q = &energy[m];
+            let in_d = |k: usize| (first..first + count).contains(&k);
+            if (0..w).any(|i| (0..w).any(|j| !in_d(i) && !in_d(j) && q[(i, j)] != 0.0)) {
+                return;
+            }
+        }
+        self.work = [[0.0; WORK]; W];
+        let mut form = 0;
+        for (m, first, count) in held {
+            let q = &energy[m];
+            let in_d = |k: usize| (first..first + count).contains(&k);
+            for d in first..first + count {
+                for j in 0..w {
+                    self.work[j][form] = if in_d(j) {
+                        q[(d, j)]
+                    } else {
+                        q[(d, j)] + q[(j, d)]
+                    };
+                }
+                self.work_column[form] = d;
+                form += 1;
+            }
+        }
+        self.road_forms = roads;
+        self.force_forms = forces;
         for c in 0..CMAX {
             for k in 0..W {
                 let used = c < tyres;
@@ -481,20 +524,36 @@ impl Composed {
     #[inline]
     pub fn end_state(&self, x: &[f64; W]) -> ([f64; 2 * NMAX], [f64; 3]) {
         let state = combine_rows(&self.end, x, self.w, 2 * self.n);
-        let mut growth = [0.0; 4];
-        let mut pair = 0;
-        for i in 0..self.w.min(W) {
-            let xi = x[i];
-            for j in i..self.w.min(W) {
-                let product = xi * x[j];
-                let c = &self.energy[pair.min(PAIRS - 1)];
-                for m in 0..4 {
-                    growth[m] += c[m] * product;
-                }
-                pair += 1;
+        let w = self.w.min(W);
+        let (roads, forces) = (self.road_forms.min(RMAX), self.force_forms.min(UMAX));
+        let forms = combine_rows(&self.work, x, w, roads + forces);
+        let held = |l: usize| x[self.work_column[l].min(W - 1)] * forms[l];
+        let road_work = (0..roads).map(held).fold(0.0, |sum, v| sum + v);
+        let damper_work = (roads..roads + forces)
+            .map(held)
+            .fold(0.0, |sum, v| sum + v);
+        // Σ_i x_i·(Σ_{j≥i} q_ij x_j), each row in two interleaved partial sums: the rows and
+        // their halves are independent chains of additions (one chain through all the
+        // pairs, a truck's 253, cost the latency of as many additions).
+        let mut dissipated = 0.0;
+        let mut row_start = 0;
+        for i in 0..w {
+            let len = w - i;
+            let q = &self.dissipation[row_start.min(PAIRS)..(row_start + len).min(PAIRS)];
+            let (q_pairs, x_pairs) = (q.chunks_exact(2), x[i..w].chunks_exact(2));
+            let tail = match (q_pairs.remainder(), x_pairs.remainder()) {
+                ([q], [x]) => q * x,
+                _ => 0.0,
+            };
+            let (mut even, mut odd) = (0.0, 0.0);
+            for (q, x) in q_pairs.zip(x_pairs) {
+                even += q[0] * x[0];
+                odd += q[1] * x[1];
             }
+            dissipated += x[i] * ((even + odd) + tail);
+            row_start += len;
         }
-        (state, [growth[0], growth[1], growth[2]])
+        (state, [road_work, damper_work, dissipated])
     }
 
     /// The signals after inner sub-step `s + 1` (`s + 1 < n_sub`): the points'

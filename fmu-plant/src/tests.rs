@@ -1020,11 +1020,11 @@ fn outputs_bit_identical_over_3000_steps() {
         0x0df332c54167324b,
     ];
     let want_composed: [u64; 6] = [
-        0xba91ccfa296a29da,
+        0xb52a63edadc5c7f6,
         0x7a5ed3d5783c49e4,
-        0x46af75421cf2b86c,
+        0xc79625d7777a67be,
         0xeb25ac47de33b011,
-        0xe78768b88ec8c893,
+        0xf61ca5a436e37781,
         0x0df332c54167324b,
     ];
     for ((name, (hash, _)), want) in substepped.iter().zip(want_substepped) {
