@@ -7,7 +7,10 @@ use fmu_plant::{FullCar, HalfCar, HalfTruck, Motorcycle, QuarterCar, Seat};
 #[global_allocator]
 static GLOBAL: CountingAllocator = CountingAllocator;
 
-fn no_alloc<M: Model>(mut m: M, drive: fn(&mut M, f64)) {
+/// 500 steps of `m` driven by `drive`, counted from the first: the counted window holds
+/// the sub-stepped steps, the build of the composed step (at the 4th step) and composed
+/// steps (`composed_steps` reads how many; at least one is required).
+fn no_alloc<M: Model>(mut m: M, drive: fn(&mut M, f64), composed_steps: fn(&M) -> u64) {
     m.initialize(0.0).unwrap();
     let before = allocations();
     for k in 0..500 {
@@ -16,6 +19,11 @@ fn no_alloc<M: Model>(mut m: M, drive: fn(&mut M, f64)) {
         m.do_step(t, 1e-3).unwrap();
     }
     assert_eq!(allocations() - before, 0, "{}", M::MODEL_IDENTIFIER);
+    assert!(
+        composed_steps(&m) > 0,
+        "{}: no step composed",
+        M::MODEL_IDENTIFIER
+    );
 }
 
 fn z(t: f64) -> f64 {
@@ -26,12 +34,36 @@ fn z(t: f64) -> f64 {
 fn do_step_does_not_allocate_and_a_new_instance_copies_a_heap_free_default() {
     count_this_thread();
     // One test function: the counter is global, parallel tests would disturb it.
-    no_alloc(QuarterCar::default(), |m, t| m.plant.inp.z_road[0] = z(t));
-    no_alloc(HalfCar::default(), |m, t| m.plant.inp.z_road[1] = z(t));
-    no_alloc(Motorcycle::default(), |m, t| m.plant.inp.z_road[0] = z(t));
-    no_alloc(FullCar::default(), |m, t| m.plant.inp.z_road[2] = z(t));
-    no_alloc(HalfTruck::default(), |m, t| m.plant.inp.z_road[1] = z(t));
-    no_alloc(Seat::default(), |m, t| m.plant.inp.z_road[0] = z(t));
+    no_alloc(
+        QuarterCar::default(),
+        |m, t| m.plant.inp.z_road[0] = z(t),
+        |m| m.plant.composed_steps,
+    );
+    no_alloc(
+        HalfCar::default(),
+        |m, t| m.plant.inp.z_road[1] = z(t),
+        |m| m.plant.composed_steps,
+    );
+    no_alloc(
+        Motorcycle::default(),
+        |m, t| m.plant.inp.z_road[0] = z(t),
+        |m| m.plant.composed_steps,
+    );
+    no_alloc(
+        FullCar::default(),
+        |m, t| m.plant.inp.z_road[2] = z(t),
+        |m| m.plant.composed_steps,
+    );
+    no_alloc(
+        HalfTruck::default(),
+        |m, t| m.plant.inp.z_road[1] = z(t),
+        |m| m.plant.composed_steps,
+    );
+    no_alloc(
+        Seat::default(),
+        |m, t| m.plant.inp.z_road[0] = z(t),
+        |m| m.plant.composed_steps,
+    );
     fresh_is_heap_free_and_the_default::<QuarterCar>();
     fresh_is_heap_free_and_the_default::<HalfCar>();
     fresh_is_heap_free_and_the_default::<Motorcycle>();
