@@ -2,7 +2,10 @@
 //! least a model of its size can cost, both measured in the same run:
 //!
 //! - figure: `fmi2SetReal` (every Real input) + `fmi2DoStep` (1 ms, default 0.1 ms RK4
-//!   sub-steps, the online metrics included) + `fmi2GetReal` (every Real output);
+//!   sub-steps, the online metrics included) + `fmi2GetReal` (every Real output). The
+//!   default plants are linear and their tyres stay on the road under these inputs, so
+//!   after their first 3 steps they take the composed step (`fmu_plant::composed`): the
+//!   figure is that path's;
 //! - bound: a DENSE linear RK4 of the same state size (2 × DOFs) and the same number of
 //!   sub-steps on nalgebra `SMatrix` (`ẋ = A x + b`, A from the vehicle's own M, K, C), no
 //!   FMI calls, no outputs, no metrics.
