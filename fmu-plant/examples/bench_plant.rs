@@ -4,11 +4,15 @@
 //! - figure: `fmi2SetReal` (every Real input) + `fmi2DoStep` (1 ms, default 0.1 ms RK4
 //!   sub-steps, the online metrics included) + `fmi2GetReal` (every Real output). The
 //!   default plants are linear and their tyres stay on the road under these inputs, so
-//!   after their first 3 steps they take the composed step (`fmu_plant::composed`): the
-//!   figure is that path's;
+//!   after their first 3 steps they take the composed step (`fmu_plant::composed`), with
+//!   AVX where the processor has it (printed): the figure is that path's;
 //! - bound: a DENSE linear RK4 of the same state size (2 × DOFs) and the same number of
 //!   sub-steps on nalgebra `SMatrix` (`ẋ = A x + b`, A from the vehicle's own M, K, C), no
-//!   FMI calls, no outputs, no metrics.
+//!   FMI calls, no outputs, no metrics, compiled like the rest for the baseline x86-64
+//!   (SSE2). For the bound at AVX width build the whole bench with
+//!   `RUSTFLAGS="-C target-feature=+avx"` (into its own `CARGO_TARGET_DIR`): a bound
+//!   function marked `#[target_feature(enable = "avx")]` alone measured slower than the
+//!   baseline one, nalgebra's loops not being compiled for it.
 //!
 //! The machine is shared: the two are timed in interleaved rounds and the fastest round of
 //! each is kept, so the ratio holds even when the absolute numbers drift.
@@ -116,6 +120,11 @@ fn main() {
 }
 
 fn step_costs(lib: &Library) {
+    #[cfg(target_arch = "x86_64")]
+    println!(
+        "(composed step with AVX: {})\n",
+        std::arch::is_x86_feature_detected!("avx")
+    );
     println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio |");
     println!("|---|---|---|---|---|---|---|");
     let subs = |p: &fmu_plant::plant::Plant| p.substeps(H);

@@ -481,7 +481,7 @@ impl Composed {
     }
 
     /// `x₀` of the step from the state and the held inputs.
-    #[inline]
+    #[inline(always)]
     pub fn start_vector(
         &self,
         y: &[f64; NY],
@@ -504,7 +504,7 @@ impl Composed {
     /// Whether every tyre keeps a total force above its margin at every RK4 stage point of
     /// the step from `x₀`: its force at the start less the most the stage points can move
     /// it, `Σ_k dev_k·|x₀_k|`.
-    #[inline]
+    #[inline(always)]
     pub fn stays_in_contact(&self, x: &[f64; W]) -> bool {
         if self.tyres == 0 {
             return true;
@@ -521,7 +521,7 @@ impl Composed {
 
     /// Positions and velocities at the end of the step (`q` in `[..n]`, `q̇` in `[n..2n]`),
     /// and the growth of the three energy integrals.
-    #[inline]
+    #[inline(always)]
     pub fn end_state(&self, x: &[f64; W]) -> ([f64; 2 * NMAX], [f64; 3]) {
         let state = combine_rows(&self.end, x, self.w, 2 * self.n);
         let w = self.w.min(W);
@@ -558,7 +558,7 @@ impl Composed {
 
     /// The signals after inner sub-step `s + 1` (`s + 1 < n_sub`): the points'
     /// accelerations, then the corners' dynamic tyre forces.
-    #[inline]
+    #[inline(always)]
     pub fn signals(&self, s: usize, x: &[f64; W]) -> [f64; SIG] {
         combine_rows(
             &self.signals[s.min(MAX_COMPOSED_SUBSTEPS - 2)],

@@ -124,6 +124,9 @@ pub struct Plant {
     /// Always sub-step (tests and benchmarks compare the two paths; not a model parameter).
     #[serde(skip)]
     pub force_substepping: bool,
+    /// Compose without AVX even where the processor has it (a test compares the two).
+    #[serde(skip)]
+    pub force_baseline_simd: bool,
     /// Steps taken by the composition since instantiation (a diagnostic for tests and
     /// benchmarks; not part of the FMU state).
     #[serde(skip)]
@@ -170,6 +173,7 @@ impl Default for Plant {
             sizes_composed: 0,
             composed: Composed::default(),
             force_substepping: false,
+            force_baseline_simd: false,
             composed_steps: 0,
         }
     }
@@ -343,7 +347,7 @@ impl Plant {
                     n,
                 );
             }
-            if self.composed.usable() && self.composed_step::<L>(t, h, n) {
+            if self.composed.usable() && self.composed_step_dispatched::<L>(t, h, n) {
                 self.composed_steps += 1;
                 return;
             }
@@ -418,9 +422,31 @@ impl Plant {
         self.refresh_metric_outputs();
     }
 
+    /// [`Plant::composed_step`], compiled for AVX where the processor has it: the step's
+    /// combinations of columns run four lanes at a time instead of SSE2's two. Without FMA
+    /// (AVX alone has none) every lane does the same IEEE operations in the same order, so
+    /// the numbers are the same bit for bit on either path
+    /// (`tests::composed_step_is_the_same_with_and_without_avx`).
+    #[inline(always)]
+    fn composed_step_dispatched<L: Layout>(&mut self, t: f64, h: f64, n: usize) -> bool {
+        #[cfg(target_arch = "x86_64")]
+        if !self.force_baseline_simd && std::arch::is_x86_feature_detected!("avx") {
+            // SAFETY: the processor has AVX (detected just above; std caches the answer).
+            return unsafe { self.composed_step_avx::<L>(t, h, n) };
+        }
+        self.composed_step::<L>(t, h, n)
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx")]
+    fn composed_step_avx<L: Layout>(&mut self, t: f64, h: f64, n: usize) -> bool {
+        self.composed_step::<L>(t, h, n)
+    }
+
     /// [`Plant::step_with`] by the composition built for `h` (`n` sub-steps), if every tyre
     /// stays on the road over the step (else nothing is changed and it returns false). The
     /// same samples, outputs and state as the sub-stepping, up to rounding.
+    #[inline(always)]
     fn composed_step<L: Layout>(&mut self, t: f64, h: f64, n: usize) -> bool {
         let c = &self.composed;
         let x0 = c.start_vector(&self.y, &self.inp.z_road, &self.inp.dz_road, &self.inp.u);

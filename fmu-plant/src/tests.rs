@@ -1291,3 +1291,48 @@ fn composition_waits_longer_for_each_new_step_size() {
     assert_eq!(run(&mut m, 1e-3, 10), 7);
     assert_eq!(m.plant.sizes_composed, 3);
 }
+
+/// The composed step gives the same bits with AVX as with the baseline SSE2 (no FMA on
+/// either path, every lane the same operations in the same order): every Real output of
+/// all six plants after every step of 3 s of the fingerprint's drive (composed and
+/// sub-stepped steps) and 20 s on the road. On a processor without AVX both runs take the
+/// baseline path and the test says so.
+#[test]
+fn composed_step_is_the_same_with_and_without_avx() {
+    fn check<M: Model>(plant: fn(&mut M) -> &mut Plant) {
+        use fmi_cs::model_description::{Access, Causality};
+        for ((road, force), steps) in [((0.04, 800.0), 3_000), ((0.001, 20.0), 20_000)] {
+            let (mut a, mut b) = (M::default(), M::default());
+            a.initialize(0.0).unwrap();
+            b.initialize(0.0).unwrap();
+            plant(&mut b).force_baseline_simd = true;
+            for k in 0..steps {
+                let t = k as f64 * 1e-3;
+                drive_inputs(&mut a, t, road, force);
+                drive_inputs(&mut b, t, road, force);
+                a.do_step(t, 1e-3).unwrap();
+                b.do_step(t, 1e-3).unwrap();
+                for v in M::VARIABLES {
+                    if let (Causality::Output, Access::Real(get, _)) = (v.causality, &v.access) {
+                        let id = M::MODEL_IDENTIFIER;
+                        assert_eq!(
+                            get(&a).to_bits(),
+                            get(&b).to_bits(),
+                            "{id} {} step {k}",
+                            v.name
+                        );
+                    }
+                }
+            }
+            assert!(plant(&mut a).composed_steps > 0, "{}", M::MODEL_IDENTIFIER);
+        }
+    }
+    #[cfg(target_arch = "x86_64")]
+    println!("AVX: {}", std::arch::is_x86_feature_detected!("avx"));
+    check::<QuarterCar>(|m| &mut m.plant);
+    check::<HalfCar>(|m| &mut m.plant);
+    check::<Motorcycle>(|m| &mut m.plant);
+    check::<FullCar>(|m| &mut m.plant);
+    check::<HalfTruck>(|m| &mut m.plant);
+    check::<Seat>(|m| &mut m.plant);
+}
