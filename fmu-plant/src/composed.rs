@@ -64,7 +64,7 @@ pub fn steps_before_composing(h_bits: u64, last_composed_bits: u64, sizes_compos
 const W: usize = 2 * NMAX + 2 * RMAX + UMAX;
 /// Signals sampled after every sub-step: the measuring points' accelerations, then each
 /// corner's dynamic tyre force (at most 3 + 4, padded to 8 lanes).
-const SIG: usize = 8;
+pub const SIG: usize = 8;
 /// Products `x_i x_j`, `i ≤ j`, of the dissipation's quadratic form.
 const PAIRS: usize = W * (W + 1) / 2;
 /// Linear forms of the two works: one per road rate and one per external force.
@@ -89,7 +89,9 @@ pub struct Composed {
     n: usize,
     roads: usize,
     forces: usize,
-    /// `end[k][r]`: coefficient of `x₀[k]` in row `r` of the end state (`q` then `q̇`).
+    /// `end[k][r]`: coefficient of `x₀[k]` in row `r` of the end state, laid out as the
+    /// plant's state (`q` in `[..NMAX]`, `q̇` in `[NMAX..]`; the rows of unused DOFs 0, as
+    /// their state always is), so that the plant takes it with one fixed-length copy.
     end: [[f64; 2 * NMAX]; W],
     /// `signals[s][k][j]`: coefficient of `x₀[k]` in signal `j` after sub-step `s + 1`.
     signals: [[[f64; SIG]; W]; MAX_COMPOSED_SUBSTEPS - 1],
@@ -413,7 +415,7 @@ impl Composed {
             }
             for i in 0..n {
                 self.end[k][i] = phi[(i, k)];
-                self.end[k][n + i] = phi[(n + i, k)];
+                self.end[k][NMAX + i] = phi[(n + i, k)];
             }
         }
         let mut pair = 0;
@@ -519,11 +521,11 @@ impl Composed {
         (0..CMAX).all(|c| f0[c] - dev[c] > self.contact_floor[c])
     }
 
-    /// Positions and velocities at the end of the step (`q` in `[..n]`, `q̇` in `[n..2n]`),
-    /// and the growth of the three energy integrals.
+    /// Positions and velocities at the end of the step (`q` in `[..NMAX]`, `q̇` in
+    /// `[NMAX..]`, as in the plant's state), and the growth of the three energy integrals.
     #[inline(always)]
     pub fn end_state(&self, x: &[f64; W]) -> ([f64; 2 * NMAX], [f64; 3]) {
-        let state = combine_rows(&self.end, x, self.w, 2 * self.n);
+        let state = combine(&self.end, x, self.w);
         let w = self.w.min(W);
         let (roads, forces) = (self.road_forms.min(RMAX), self.force_forms.min(UMAX));
         let forms = combine_rows(&self.work, x, w, roads + forces);
@@ -566,10 +568,5 @@ impl Composed {
             self.w,
             self.signal_count,
         )
-    }
-
-    /// The DOF count the composition was built for.
-    pub fn dofs(&self) -> usize {
-        self.n
     }
 }

@@ -458,23 +458,16 @@ impl Plant {
         let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
         let mut lockstep = Lockstep::begin(&self.wk[..np], &self.tyre_metrics[..nc], t, hs, n);
         for s in 0..n - 1 {
+            // The metrics read the signals where they are: the plant's own copies (`acc`,
+            // `out[c].f_tyre_dyn`) are written once, for the end of the step, by `fill_from`.
+            // No tyre leaves the road in a composed step, and none was off it at the start
+            // (`stays_in_contact`), so the lift-off flags stay as they are.
             let signals = self.composed.signals(s, &x0);
-            self.acc[..np].copy_from_slice(&signals[..np]);
-            for c in 0..nc {
-                let o = &mut self.out[c];
-                o.f_tyre_dyn = signals[np + c];
-                // (no tyre leaves the road in this step)
-                if self.corners[c].tyre.is_some() {
-                    o.lifted = false;
-                }
-            }
             let tau = (s + 1) as f64 * hs;
-            self.update_metrics_at(&mut lockstep, t + tau);
+            self.update_metrics_from(&mut lockstep, t + tau, &signals);
         }
         let (end, growth) = self.composed.end_state(&x0);
-        let dofs = self.composed.dofs();
-        self.y[..dofs].copy_from_slice(&end[..dofs]);
-        self.y[NMAX..NMAX + dofs].copy_from_slice(&end[dofs..2 * dofs]);
+        self.y[..2 * NMAX].copy_from_slice(&end);
         for m in 0..3 {
             self.y[2 * NMAX + m] += growth[m];
         }
@@ -498,6 +491,39 @@ impl Plant {
         }
         self.refresh_metric_outputs();
         true
+    }
+
+    /// [`Plant::update_metrics_at`] for the signals of a composed sub-step: the points'
+    /// accelerations, then the corners' dynamic tyre forces.
+    #[inline(always)]
+    fn update_metrics_from(
+        &mut self,
+        lockstep: &mut Option<Lockstep>,
+        t: f64,
+        signals: &[f64; crate::composed::SIG],
+    ) {
+        let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
+        let corner_signals = &signals[np..];
+        match lockstep {
+            Some(l) => {
+                let w = l.advance(t);
+                for (wk, &a) in self.wk[..np].iter_mut().zip(signals) {
+                    wk.update_lockstep(w, a);
+                }
+                for (m, &f) in self.tyre_metrics[..nc].iter_mut().zip(corner_signals) {
+                    m.update_lockstep(w, f);
+                }
+            }
+            None => {
+                for (acc, &a) in self.acc[..np].iter_mut().zip(signals) {
+                    *acc = a;
+                }
+                for (o, &f) in self.out[..nc].iter_mut().zip(corner_signals) {
+                    o.f_tyre_dyn = f;
+                }
+                self.update_metrics(t);
+            }
+        }
     }
 
     /// Give the metrics the current signals as the sample at `t` (by the lockstep path
