@@ -1161,6 +1161,10 @@ fn composed_against_substepped<M: Model>(
 ) -> (f64, String, u64, i32) {
     use fmi_cs::model_description::{Access, Causality};
     let (mut a, mut b) = (M::default(), M::default());
+    // The metrics start between two sub-steps of step 12: that step's samples straddle the
+    // start and take the metrics' plain path, in the composed step too.
+    plant(&mut a).metrics_start = 0.01234;
+    plant(&mut b).metrics_start = 0.01234;
     a.initialize(0.0).unwrap();
     b.initialize(0.0).unwrap();
     plant(&mut b).force_substepping = true;
@@ -1211,6 +1215,8 @@ fn composed_against_substepped<M: Model>(
 /// The composed step ([`crate::composed`]) gives the RK4 sub-stepping's outputs up to
 /// rounding, for every plant the composition applies to (the defaults: no friction, no
 /// bilinear damping):
+/// The metrics start inside a step (0.01234 s), so one composed step feeds them by their
+/// plain path.
 /// - tyres on the road (roads of 1 mm at the fingerprint's frequencies, damper forces of
 ///   20 N: no lift-off), 100 s of 1 ms steps and 20 s of 0.5 ms and 2 ms steps, all but the first
 ///   steps composed: every Real output within `2e-15 × steps` of its largest magnitude over
