@@ -1,7 +1,7 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
-use crate::composed::{steps_before_composing, Composed, MAX_COMPOSED_SUBSTEPS};
+use crate::composed::{steps_before_composing, Composed, MAX_COMPOSED_SUBSTEPS, SIG};
 use crate::mech::{
     dof_mask, rec, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX,
     NMAX, NY,
@@ -457,14 +457,43 @@ impl Plant {
         let hs = h / n as f64;
         let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
         let mut lockstep = Lockstep::begin(&self.wk[..np], &self.tyre_metrics[..nc], t, hs, n);
-        for s in 0..n - 1 {
-            // The metrics read the signals where they are: the plant's own copies (`acc`,
-            // `out[c].f_tyre_dyn`) are written once, for the end of the step, by `fill_from`.
-            // No tyre leaves the road in a composed step, and none was off it at the start
-            // (`stays_in_contact`), so the lift-off flags stay as they are.
-            let signals = self.composed.signals(s, &x0);
-            let tau = (s + 1) as f64 * hs;
-            self.update_metrics_from(&mut lockstep, t + tau, &signals);
+        // The metrics read the signals where they are: the plant's own copies (`acc`,
+        // `out[c].f_tyre_dyn`) are written once, for the end of the step, by `fill_from`.
+        // No tyre leaves the road in a composed step, and none was off it at the start
+        // (`stays_in_contact`), so the lift-off flags stay as they are.
+        let inner = (n - 1).min(MAX_COMPOSED_SUBSTEPS - 1);
+        match lockstep.as_mut() {
+            Some(window) => {
+                // All samples of the inner sub-steps first, then each metric through all of
+                // them: its state stays in registers instead of going through memory at
+                // every sample. Every metric does the same operations on the same samples in
+                // the same order as sample by sample (the metrics are independent of each
+                // other), so the numbers are the same.
+                let mut samples = [[0.0; SIG]; MAX_COMPOSED_SUBSTEPS - 1];
+                let mut weights = [(0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
+                for s in 0..inner {
+                    samples[s] = self.composed.signals(s, &x0);
+                    weights[s] = window.advance(t + (s + 1) as f64 * hs);
+                }
+                let (samples, weights) = (&samples[..inner], &weights[..inner]);
+                for (p, wk) in self.wk[..np].iter_mut().enumerate() {
+                    for (signals, &w) in samples.iter().zip(weights) {
+                        wk.update_lockstep(w, signals[p]);
+                    }
+                }
+                for (c, metric) in self.tyre_metrics[..nc].iter_mut().enumerate() {
+                    for (signals, &w) in samples.iter().zip(weights) {
+                        metric.update_lockstep(w, signals[(np + c).min(SIG - 1)]);
+                    }
+                }
+            }
+            None => {
+                for s in 0..inner {
+                    let signals = self.composed.signals(s, &x0);
+                    let tau = (s + 1) as f64 * hs;
+                    self.update_metrics_from(&mut lockstep, t + tau, &signals);
+                }
+            }
         }
         let (end, growth) = self.composed.end_state(&x0);
         self.y[..2 * NMAX].copy_from_slice(&end);
@@ -500,7 +529,7 @@ impl Plant {
         &mut self,
         lockstep: &mut Option<Lockstep>,
         t: f64,
-        signals: &[f64; crate::composed::SIG],
+        signals: &[f64; SIG],
     ) {
         let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
         let corner_signals = &signals[np..];
