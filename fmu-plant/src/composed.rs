@@ -99,12 +99,10 @@ pub struct Composed {
     /// growth of the dissipated energy.
     dissipation: [f64; PAIRS],
     /// `work[k][l]`: coefficient of `x₀[k]` in linear form `l` of the works; the step's
-    /// road work is `Σ x₀[work_column[l]]·form_l` over the first `road_forms` forms, the
-    /// damper work the same over the next `force_forms`.
+    /// road work is `Σ x₀[work_column[l]]·form_l` over the first `roads` forms, the
+    /// damper work the same over the next `forces`.
     work: [[f64; WORK]; W],
     work_column: [usize; WORK],
-    road_forms: usize,
-    force_forms: usize,
     /// Signals in use (measuring points + corners).
     signal_count: usize,
     /// Tyres checked for contact.
@@ -133,8 +131,6 @@ impl Default for Composed {
             dissipation: [0.0; PAIRS],
             work: [[0.0; WORK]; W],
             work_column: [0; WORK],
-            road_forms: 0,
-            force_forms: 0,
             signal_count: 0,
             tyres: 0,
             contact_f0: [[0.0; CMAX]; W],
@@ -458,8 +454,6 @@ impl Composed {
                 form += 1;
             }
         }
-        self.road_forms = roads;
-        self.force_forms = forces;
         for c in 0..CMAX {
             for k in 0..W {
                 let used = c < tyres;
@@ -527,7 +521,7 @@ impl Composed {
     pub fn end_state(&self, x: &[f64; W]) -> ([f64; 2 * NMAX], [f64; 3]) {
         let state = combine(&self.end, x, self.w);
         let w = self.w.min(W);
-        let (roads, forces) = (self.road_forms.min(RMAX), self.force_forms.min(UMAX));
+        let (roads, forces) = (self.roads.min(RMAX), self.forces.min(UMAX));
         let forms = combine_rows(&self.work, x, w, roads + forces);
         let held = |l: usize| x[self.work_column[l].min(W - 1)] * forms[l];
         let road_work = (0..roads).map(held).fold(0.0, |sum, v| sum + v);

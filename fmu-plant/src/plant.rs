@@ -488,10 +488,16 @@ impl Plant {
                 }
             }
             None => {
+                // (the metrics' plain path reads the plant's copies)
                 for s in 0..inner {
                     let signals = self.composed.signals(s, &x0);
-                    let tau = (s + 1) as f64 * hs;
-                    self.update_metrics_from(&mut lockstep, t + tau, &signals);
+                    for (acc, &a) in self.acc[..np].iter_mut().zip(&signals) {
+                        *acc = a;
+                    }
+                    for (o, &f) in self.out[..nc].iter_mut().zip(&signals[np..]) {
+                        o.f_tyre_dyn = f;
+                    }
+                    self.update_metrics(t + (s + 1) as f64 * hs);
                 }
             }
         }
@@ -520,39 +526,6 @@ impl Plant {
         }
         self.refresh_metric_outputs();
         true
-    }
-
-    /// [`Plant::update_metrics_at`] for the signals of a composed sub-step: the points'
-    /// accelerations, then the corners' dynamic tyre forces.
-    #[inline(always)]
-    fn update_metrics_from(
-        &mut self,
-        lockstep: &mut Option<Lockstep>,
-        t: f64,
-        signals: &[f64; SIG],
-    ) {
-        let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
-        let corner_signals = &signals[np..];
-        match lockstep {
-            Some(l) => {
-                let w = l.advance(t);
-                for (wk, &a) in self.wk[..np].iter_mut().zip(signals) {
-                    wk.update_lockstep(w, a);
-                }
-                for (m, &f) in self.tyre_metrics[..nc].iter_mut().zip(corner_signals) {
-                    m.update_lockstep(w, f);
-                }
-            }
-            None => {
-                for (acc, &a) in self.acc[..np].iter_mut().zip(signals) {
-                    *acc = a;
-                }
-                for (o, &f) in self.out[..nc].iter_mut().zip(corner_signals) {
-                    o.f_tyre_dyn = f;
-                }
-                self.update_metrics(t);
-            }
-        }
     }
 
     /// Give the metrics the current signals as the sample at `t` (by the lockstep path
