@@ -11,6 +11,7 @@ is paired. Every claim is asserted with each damper device under the same Hybrid
 import itertools
 import math
 
+import fmpy
 import numpy as np
 import pytest
 
@@ -69,6 +70,25 @@ def test_ideal_variant_swaps_only_the_damper_fmu(dist):
                     assert b.parameters == {"c_min": truck.IDEAL_C_MIN, "c_max": truck.IDEAL_C_MAX, "tau": tau}
                 else:
                     assert (a.fmu, a.parameters) == (b.fmu, b.parameters)
+
+
+def test_every_reference_case_sets_parameters_its_fmus_declare(dist):
+    """Every parameter value a reference case gives a component lies in the range its FMU
+    declares (a value outside is refused at instantiation and stops the main job: the
+    `ideal_wide` device's c_max = 10 x critical damping once did)."""
+    declared = {}
+    for case in truck.reference_cases():
+        for comp in truck.build(dist, case).components:
+            if comp.fmu not in declared:
+                md = fmpy.read_model_description(str(dist / comp.fmu))
+                declared[comp.fmu] = {v.name: v for v in md.modelVariables}
+            for name, value in comp.parameters.items():
+                v = declared[comp.fmu][name]
+                if isinstance(value, bool) or v.type != "Real":
+                    continue
+                low = float(v.min) if v.min is not None else -math.inf
+                high = float(v.max) if v.max is not None else math.inf
+                assert low <= value <= high, f"{case.name} {comp.name}.{name} = {value} outside [{low}, {high}]"
 
 
 def test_deterministic_and_switches_rebuilt_exactly(dist):
