@@ -11,11 +11,6 @@ use crate::finite;
 use fmi_cs::{Describe, Model, Var};
 use serde::{Deserialize, Serialize};
 
-/// Largest `c_min` / `c_max` declared [N.s/m]: ten times the critical damping of a heavy
-/// semitrailer axle (the Truck study's `ideal_wide` device sets `c_max` = 10 × 222 kN.s/m,
-/// which the earlier 1e6 refused).
-const C_MAX_DECLARED: f64 = 1e7;
-
 #[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct IdealVariableDamper {
     pub c_min: f64,
@@ -101,14 +96,14 @@ impl Describe for IdealVariableDamper {
             "Lowest damping coefficient the damper can be set to: force per m/s of v_rel",
             |m| m.c_min,
             |m, x| m.c_min = x,
-        ).min(0.0).max(C_MAX_DECLARED),
+        ).min(0.0).max(1e6),
         Var::<Self>::parameter(
             "c_max",
             "N.s/m",
             "Highest damping coefficient the damper can be set to: force per m/s of v_rel",
             |m| m.c_max,
             |m, x| m.c_max = x,
-        ).min(0.0).max(C_MAX_DECLARED),
+        ).min(0.0).max(1e6),
         Var::<Self>::parameter(
             "tau",
             "s",
