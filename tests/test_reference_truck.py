@@ -72,13 +72,6 @@ def test_ideal_variant_swaps_only_the_damper_fmu(dist):
                     assert (a.fmu, a.parameters) == (b.fmu, b.parameters)
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="the ideal_wide device sets c_max = 10 x critical damping (drive 1.38e6, trailer "
-    "2.22e6 N.s/m) above IdealVariableDamper's declared 1e6, so scripts/main-job.sh stops at "
-    "instantiation; declaring 1e7 instead was tried and a truck run then drove v_rel to "
-    "-10.32 m/s, below the damper's declared -10: the device itself needs a decision",
-)
 def test_every_reference_case_sets_parameters_its_fmus_declare(dist):
     """Every parameter value a reference case gives a component lies in the range its FMU
     declares (a value outside is refused at instantiation and stops the main job)."""
@@ -95,6 +88,36 @@ def test_every_reference_case_sets_parameters_its_fmus_declare(dist):
                 low = float(v.min) if v.min is not None else -math.inf
                 high = float(v.max) if v.max is not None else math.inf
                 assert low <= value <= high, f"{case.name} {comp.name}.{name} = {value} outside [{low}, {high}]"
+
+
+def test_every_ideal_device_stays_inside_the_held_force_stability_limit(dist):
+    """A damper force computed at a communication point and held over the step h damps the
+    wheel's motion relative to the body as (1 - c*h/mu) per step, mu the reduced mass of the
+    wheel and the body point; above c = 2*mu/h the coupling itself is unstable. Every
+    IdealVariableDamper ceiling of the reference must stay below it (the earlier ideal_wide,
+    10 x critical, did not: c*h/mu = 4.7 / 6.8, and grew 0.5 MN spikes). mu from the plant
+    FMU's own masses, inertias and lever arms (drive: tractor point behind its CG by l2,
+    trailer: trailer point behind its CG by l6)."""
+    md = fmpy.read_model_description(str(dist / "HalfTruck.fmu"))
+    p = {v.name: float(v.start) for v in md.modelVariables if v.causality == "parameter" and v.type == "Real"}
+    p.update(truck.plant_parameters())
+    body_mobility = {
+        "drive": 1.0 / p["m_c"] + p["l2"] ** 2 / p["J_c"],
+        "trailer": 1.0 / p["m_t"] + p["l6"] ** 2 / p["J_t"],
+    }
+    mu = {c: 1.0 / (1.0 / p[f"{c}.m_u"] + body_mobility[c]) for c in truck.CORNERS}
+    assert mu["drive"] == pytest.approx(293.4, abs=0.1) and mu["trailer"] == pytest.approx(324.2, abs=0.1)
+    ceilings = {}
+    for case in truck.reference_cases():
+        system = truck.build(dist, case)
+        for comp in system.components:
+            if comp.fmu == "IdealVariableDamper.fmu":
+                corner = comp.name.removeprefix("damper_")
+                ratio = comp.parameters["c_max"] * system.step_size / mu[corner]
+                ceilings[(case.device, corner)] = ratio
+                assert ratio < 2.0, f"{case.name} {comp.name}: c_max*h/mu = {ratio:.2f}"
+    assert set(ceilings) == {(d, c) for d in ("ideal", "ideal_wide") for c in truck.CORNERS}
+    assert ceilings[("ideal_wide", "drive")] == pytest.approx(1.77, abs=0.01)
 
 
 def test_deterministic_and_switches_rebuilt_exactly(dist):

@@ -107,16 +107,36 @@ NOISE_SEEDS = {"drive": 11, "trailer": 12}  # independent noise per controller
 #   damper's level: c_min / c_max = the MR damper's force at 0 A / 2 A on the 22 mm, 1 Hz
 #   stroke of Fig. 7.39 (0.64 / 26.4 kN, fmu-damper README) divided by that stroke's peak
 #   velocity 2*pi*1*0.022 = 0.138 m/s, the same device on both axles (like the MR damper);
-# - "ideal_wide": IdealVariableDamper with c in [0, IDEAL_WIDE x the corner's critical
-#   damping]: a device that delivers nearly any dissipative demand, close to the
-#   independent monolithic model of issue 15 (force lagged, only clipped to f*v_rel <= 0).
+# - "ideal_wide": IdealVariableDamper with c in [IDEAL_C_MIN, wide_ceiling(corner)]: the
+#   "ideal" device with only its ceiling raised, as far as the 1 ms coupling can follow, so
+#   that the comparison isolates the ceiling; the nearest we have to the independent
+#   monolithic model of issue 15 (force lagged, only clipped to f*v_rel <= 0). Its floor
+#   was 0 once: then its fail-safe case is a truck without damping on the drive and trailer
+#   axles, which on gravel at 20 m/s drove v_rel past 10 m/s (the damper's declared range;
+#   the plant has no bump stops).
 # - "mr_x<N>": MRDamper with its current-dependent coefficients N times MR_PARAMS' (more
 #   force authority at 2 A, the same 0 A floor).
 DEVICES = ("mr", "ideal", "ideal_wide")
 FIG7_39_PEAK_VELOCITY = 2.0 * math.pi * 1.0 * 0.022  # m/s
 IDEAL_C_MIN = 640.0 / FIG7_39_PEAK_VELOCITY  # N.s/m, 4.6 kN.s/m
 IDEAL_C_MAX = 26400.0 / FIG7_39_PEAK_VELOCITY  # N.s/m, 191 kN.s/m
-IDEAL_WIDE = 10.0
+
+
+def wide_ceiling(corner):
+    """c_max of the "ideal_wide" device: the corner's unsprung mass over the communication step
+    (520 / 340 kN.s/m, 3.8 / 1.5 x the drive / trailer critical damping).
+
+    Why this and not more: the damper's force is computed from v_rel at a communication point
+    and held over the step, an explicit Euler step of the damping term. The relative motion
+    of wheel and body then grows as (1 - c*h/mu) per step, mu = the reduced mass of the wheel
+    and the body point (drive 293 kg, trailer 324 kg with Table 7.4's masses and inertias), so
+    a held-force coupling is unstable above c = 2*mu/h (5.9e5 / 6.5e5 N.s/m at 1 ms).
+    The earlier ceiling, 10 x critical damping (1.38e6 / 2.22e6), was beyond that: capped at
+    the device's declared 1e6 it grew drive force spikes of 0.53 MN (gravel, 15 m/s, 8 s),
+    uncapped one run drove v_rel to -10.3 m/s, past the damper's declared 10 m/s.
+    m_u/h keeps c*h/mu at 1.77 / 1.05, inside the limit, and inside the device's declared
+    range (tests/test_reference_truck.py checks both against the FMUs' own parameters)."""
+    return UNSPRUNG[corner] / STEP
 
 
 def mr_parameters(device):
@@ -250,7 +270,7 @@ def build(fmu_dir, case: Case) -> ssp.System:
             if case.device == "ideal":
                 c_range = {"c_min": IDEAL_C_MIN, "c_max": IDEAL_C_MAX}
             elif case.device == "ideal_wide":
-                c_range = {"c_min": 0.0, "c_max": IDEAL_WIDE * critical_damping(fmu_dir, corner)}
+                c_range = {"c_min": IDEAL_C_MIN, "c_max": wide_ceiling(corner)}
             else:
                 raise ValueError(f"unknown device {case.device!r}")
             if case.damper == "mr0":
@@ -533,7 +553,7 @@ REFERENCE_DEVICES = ("mr", "ideal", "ideal_wide", "mr_x3")
 DEVICE_TEXT = {
     "mr": "MRDamper (lag on the current)",
     "ideal": "IdealVariableDamper c 4.6-191 kN.s/m (lag on c)",
-    "ideal_wide": f"IdealVariableDamper c 0-{IDEAL_WIDE:g} c_crit (lag on c)",
+    "ideal_wide": "IdealVariableDamper c 4.6 kN.s/m-m_u/h (520/340 kN.s/m, lag on c)",
     "mr_x3": "MRDamper, current-dependent coefficients x3",
 }
 
