@@ -43,10 +43,12 @@ pub use model_description::{self, Describe, Experiment, Item, Selector, Var};
 /// The physics side of an FMU. Inputs and parameters arrive through the setters of the
 /// variable table; the layer guarantees they are finite and within their declared range.
 pub trait Model: Describe + Clone + serde::Serialize + serde::de::DeserializeOwned {
-    /// The model of a new (or reset) instance: the defaults, initialized, as `Default`
-    /// builds them. A model whose default is costly to build (a plant: its mechanism, static
-    /// equilibrium and eigenvalue analyses) returns a copy of one built once per loaded
-    /// library instead: the same bits, without the work at every `fmi2Instantiate`.
+    /// The model of a new (or reset) instance, with its default parameters. The layer
+    /// calls [`Model::initialize`] before any value of it is read (every getter is refused
+    /// in the Instantiated state; only setters and FMU-state calls reach it), so a model
+    /// whose initialized default is costly to build (a plant: its mechanism, static
+    /// equilibrium and eigenvalue analysis) may return its parameters alone and leave the
+    /// building to initialization, which does it anyway from the parameters as set.
     fn fresh() -> Self {
         Self::default()
     }

@@ -124,12 +124,16 @@ macro_rules! plant_model {
 
         impl Model for $ty {
             fn fresh() -> Self {
-                // Built once per loaded library (~15 µs for the truck). The model holds no
-                // heap memory (arrays only), so the copy lives in the library's own static
-                // memory and goes with it when a master unloads the library (FMPy does after
-                // every instance): nothing stays behind.
-                static DEFAULT: std::sync::OnceLock<$ty> = std::sync::OnceLock::new();
-                DEFAULT.get_or_init(Self::default).clone()
+                // The published parameters, not yet built: initialization builds the
+                // mechanism from the parameters as the master has set them, so building the
+                // defaults here too (static equilibrium and eigenvalue analysis, ~15 µs for
+                // the truck, and the first run of that code after every load: FMPy loads
+                // the library for each instance) would be thrown away. Nothing reads the
+                // model before then: every getter is refused in the Instantiated state.
+                $ty {
+                    p: $default,
+                    plant: Plant::default(),
+                }
             }
             fn initialize(&mut self, start_time: f64) -> Result<(), String> {
                 self.init(start_time)

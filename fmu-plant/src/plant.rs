@@ -118,9 +118,11 @@ pub struct Plant {
     pub last_composed_bits: u64,
     pub sizes_composed: u32,
     /// The composition for the current step size: a cache rebuilt from the parameters
-    /// (not part of the FMU state).
+    /// (not part of the FMU state). On the heap, allocated at initialization, so that a
+    /// new instance (`fmi2Instantiate`, FMPy's once per run) neither zeroes nor copies its
+    /// ~41 KB; absent after a restore from serialized bytes until the first step wants it.
     #[serde(skip)]
-    pub composed: Composed,
+    pub composed: Option<Box<Composed>>,
     /// Always sub-step (tests and benchmarks compare the two paths; not a model parameter).
     #[serde(skip)]
     pub force_substepping: bool,
@@ -171,7 +173,7 @@ impl Default for Plant {
             steps_at_size: 0,
             last_composed_bits: 0,
             sizes_composed: 0,
-            composed: Composed::default(),
+            composed: None,
             force_substepping: false,
             force_baseline_simd: false,
             composed_steps: 0,
@@ -227,7 +229,11 @@ impl Plant {
         self.points[..points.len()].copy_from_slice(points);
         self.y = [0.0; NY];
         self.t = start_time;
-        self.composed.clear();
+        // allocated once per instance, here rather than at instantiation (see the field)
+        match self.composed.as_deref_mut() {
+            Some(composed) => composed.clear(),
+            None => self.composed = Some(Box::default()),
+        }
         self.last_step_bits = 0;
         self.steps_at_size = 0;
         self.last_composed_bits = 0;
@@ -338,8 +344,10 @@ impl Plant {
                 self.last_composed_bits = h.to_bits();
                 self.sizes_composed = self.sizes_composed.saturating_add(1);
             }
-            if !self.composed.built_for(h) {
-                self.composed.build(
+            // (allocates only in the first step after a restore from serialized bytes)
+            let composed = self.composed.get_or_insert_with(Box::default);
+            if !composed.built_for(h) {
+                composed.build(
                     &self.mech,
                     &self.points[..self.np.min(PMAX)],
                     &self.corners[..self.nc.min(CMAX)],
@@ -347,7 +355,7 @@ impl Plant {
                     n,
                 );
             }
-            if self.composed.usable() && self.composed_step_dispatched::<L>(t, h, n) {
+            if composed.usable() && self.composed_step_dispatched::<L>(t, h, n) {
                 self.composed_steps += 1;
                 return;
             }
@@ -448,9 +456,14 @@ impl Plant {
     /// same samples, outputs and state as the sub-stepping, up to rounding.
     #[inline(always)]
     fn composed_step<L: Layout>(&mut self, t: f64, h: f64, n: usize) -> bool {
-        let c = &self.composed;
+        // Taken out for the step (a pointer move) so that the metrics may borrow the plant
+        // while the step reads it; put back on every return.
+        let Some(c) = self.composed.take() else {
+            return false;
+        };
         let x0 = c.start_vector(&self.y, &self.inp.z_road, &self.inp.dz_road, &self.inp.u);
         if !c.stays_in_contact(&x0) {
+            self.composed = Some(c);
             return false;
         }
         self.t = t;
@@ -472,7 +485,7 @@ impl Plant {
                 let mut samples = [[0.0; SIG]; MAX_COMPOSED_SUBSTEPS - 1];
                 let mut weights = [(0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
                 for s in 0..inner {
-                    samples[s] = self.composed.signals(s, &x0);
+                    samples[s] = c.signals(s, &x0);
                     weights[s] = window.advance(t + (s + 1) as f64 * hs);
                 }
                 let (samples, weights) = (&samples[..inner], &weights[..inner]);
@@ -490,7 +503,7 @@ impl Plant {
             None => {
                 // (the metrics' plain path reads the plant's copies)
                 for s in 0..inner {
-                    let signals = self.composed.signals(s, &x0);
+                    let signals = c.signals(s, &x0);
                     for (acc, &a) in self.acc[..np].iter_mut().zip(&signals) {
                         *acc = a;
                     }
@@ -501,7 +514,8 @@ impl Plant {
                 }
             }
         }
-        let (end, growth) = self.composed.end_state(&x0);
+        let (end, growth) = c.end_state(&x0);
+        self.composed = Some(c);
         self.y[..2 * NMAX].copy_from_slice(&end);
         for m in 0..3 {
             self.y[2 * NMAX + m] += growth[m];

@@ -31,7 +31,7 @@ fn z(t: f64) -> f64 {
 }
 
 #[test]
-fn do_step_does_not_allocate_and_a_new_instance_copies_a_heap_free_default() {
+fn do_step_does_not_allocate_and_a_new_instance_is_heap_free() {
     count_this_thread();
     // One test function: the counter is global, parallel tests would disturb it.
     no_alloc(
@@ -72,17 +72,15 @@ fn do_step_does_not_allocate_and_a_new_instance_copies_a_heap_free_default() {
     fresh_is_heap_free_and_the_default::<Seat>();
 }
 
-/// A new instance's plant is a copy of one built once per loaded library ([`Model::fresh`]),
-/// kept for as long as the library stays loaded: it must hold no heap memory, or a master
-/// that unloads the library after each instance (FMPy) would leave one allocation behind per
-/// load. Also the copy must be what `Default` builds, bit for bit.
+/// A new instance's plant ([`Model::fresh`]) is its parameters alone, built when
+/// initialization ends: `fmi2Instantiate` allocates nothing beyond the instance itself and
+/// solves nothing, and once initialized the plant is what `Default` builds, bit for bit.
 fn fresh_is_heap_free_and_the_default<M: Model + std::fmt::Debug>() {
-    let first = M::fresh(); // builds the library's copy (allocating while it solves)
     let before = allocations();
-    let copy = M::fresh();
+    let mut fresh = M::fresh();
     assert_eq!(allocations() - before, 0, "{}", M::MODEL_IDENTIFIER);
+    fresh.initialize(0.0).unwrap();
     // Debug prints every f64 so that it reads back to the same bits (and -0.0 as such)
     let text = |m: &M| format!("{m:?}");
-    assert_eq!(text(&copy), text(&M::default()), "{}", M::MODEL_IDENTIFIER);
-    assert_eq!(text(&first), text(&copy), "{}", M::MODEL_IDENTIFIER);
+    assert_eq!(text(&fresh), text(&M::default()), "{}", M::MODEL_IDENTIFIER);
 }

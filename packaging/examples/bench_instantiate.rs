@@ -10,10 +10,15 @@
 //! model of each library and HalfTruck. Run after `cargo run --release -p packaging` (linux64 is enough)
 //! and `cargo build --release`:
 //!
+//! The last column adds `fmi2SetupExperiment` and entering and leaving initialization mode
+//! with the defaults (a plant builds its mechanism there): what a run pays before its first
+//! step, beyond the load.
+//!
 //! `nice cargo run --release -p packaging --example bench_instantiate`
 
 use packaging::{
-    check_binary_accepts, describe_library, described_library, library_file_name, workspace_root,
+    check_binary_accepts, describe_library, described_library, instantiate_and_initialize,
+    library_file_name, workspace_root,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -45,8 +50,8 @@ fn per_cycle_us(mut f: impl FnMut()) -> f64 {
 
 fn main() {
     let root = workspace_root();
-    println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | warm instantiate + free [µs] |");
-    println!("|---|---|---|---|---|---|");
+    println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | warm instantiate + free [µs] | first instantiate + initialization [µs] |");
+    println!("|---|---|---|---|---|---|---|");
     for krate in ["fmu-plant", "fmu-damper", "fmu-controller", "fmu-road"] {
         let file = library_file_name(krate);
         let describe = described_library(&root.join("target/describe"), krate);
@@ -74,11 +79,17 @@ fn main() {
                 shown.push(models.last().unwrap());
             }
             for model in shown {
-                let (mut figure, mut bound) = (f64::INFINITY, f64::INFINITY);
+                let (mut figure, mut bound, mut initialized) =
+                    (f64::INFINITY, f64::INFINITY, f64::INFINITY);
                 for _ in 0..ROUNDS {
                     figure =
                         figure.min(per_cycle_us(|| check_binary_accepts(path, model).unwrap()));
                     bound = bound.min(per_cycle_us(|| load_only(path)));
+                    // what a master's run pays before its first step, after a load (FMPy
+                    // loads the library for every run): instantiate and initialize
+                    initialized = initialized.min(per_cycle_us(|| {
+                        instantiate_and_initialize(path, model).unwrap()
+                    }));
                 }
                 // the same with the library kept loaded: what the model's own construction
                 // costs once its code is paged in and its GUID known
@@ -93,9 +104,10 @@ fn main() {
                         .fold(f64::INFINITY, f64::min);
                 drop(resident);
                 println!(
-                    "| {krate} ({kind}) | {} | {figure:.1} | {bound:.1} | {:.1} | {warm:.1} |",
+                    "| {krate} ({kind}) | {} | {figure:.1} | {bound:.1} | {:.1} | {warm:.1} | {:.1} |",
                     model.model_identifier,
-                    figure - bound
+                    figure - bound,
+                    initialized - bound
                 );
             }
         }

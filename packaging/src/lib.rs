@@ -212,6 +212,20 @@ type FreeFn = unsafe extern "C" fn(*mut c_void);
 
 /// Instantiate `model` from the shipped library with the GUID of its description.
 pub fn check_binary_accepts(path: &Path, model: &Described) -> Result<(), String> {
+    instantiate_shipped(path, model, false)
+}
+
+/// [`check_binary_accepts`], and initialize the instance with its defaults
+/// (`fmi2SetupExperiment`, `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`)
+/// before freeing it: what a master's run pays before its first step.
+pub fn instantiate_and_initialize(path: &Path, model: &Described) -> Result<(), String> {
+    instantiate_shipped(path, model, true)
+}
+
+type SetupExperimentFn = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
+type ModeFn = unsafe extern "C" fn(*mut c_void) -> i32;
+
+fn instantiate_shipped(path: &Path, model: &Described, initialize: bool) -> Result<(), String> {
     // SAFETY: our own FMU library.
     let lib = unsafe { libloading::Library::new(path) }.map_err(|e| e.to_string())?;
     // SAFETY: FMI 2.0 signatures.
@@ -250,9 +264,35 @@ pub fn check_binary_accepts(path: &Path, model: &Described) -> Result<(), String
             model.model_identifier, model.guid
         ));
     }
+    let mut outcome = Ok(());
+    if initialize {
+        // SAFETY: FMI 2.0 signatures; the instance is from this library.
+        outcome = unsafe {
+            let setup = lib.get::<SetupExperimentFn>(b"fmi2SetupExperiment\0");
+            let enter = lib.get::<ModeFn>(b"fmi2EnterInitializationMode\0");
+            let exit = lib.get::<ModeFn>(b"fmi2ExitInitializationMode\0");
+            match (setup, enter, exit) {
+                (Ok(setup), Ok(enter), Ok(exit)) => {
+                    let statuses = [setup(c, 0, 0.0, 0.0, 0, 0.0), enter(c), exit(c)];
+                    if statuses == [0; 3] {
+                        Ok(())
+                    } else {
+                        Err(format!(
+                            "{}: initialization with the defaults returned {statuses:?}",
+                            model.model_identifier
+                        ))
+                    }
+                }
+                _ => Err(format!(
+                    "{}: an initialization function is missing",
+                    model.model_identifier
+                )),
+            }
+        };
+    }
     // SAFETY: instance from this library.
     unsafe { free(c) };
-    Ok(())
+    outcome
 }
 
 type Log3 = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
