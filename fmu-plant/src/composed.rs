@@ -77,7 +77,11 @@ type Mat = SMatrix<f64, W, W>;
 type Vector = SVector<f64, W>;
 
 /// The composition of one step size for one mechanism.
+///
+/// Cache-line aligned: the step reads its rows four lanes at a time (AVX), and on the heap
+/// with malloc's 16-byte alignment half of those 32-byte loads would straddle two lines.
 #[derive(Clone)]
+#[repr(align(64))]
 pub struct Composed {
     /// Bits of the step size built for (`None`: nothing built).
     h_bits: Option<u64>,

@@ -133,6 +133,24 @@ pub struct Plant {
     /// benchmarks; not part of the FMU state).
     #[serde(skip)]
     pub composed_steps: u64,
+    /// The sub-step count of the last step size (a cache, not part of the FMU state).
+    #[serde(skip)]
+    substep_cache: SubstepCache,
+}
+
+/// [`Plant::substeps`] for the step size and sub-step limits it was computed with: a master
+/// steps with the same size again and again, and the count takes two divisions and two
+/// `ceil` calls (a libm call on baseline x86-64), once in `check_step` and once in the step.
+#[derive(Clone, Copy, Debug, Default)]
+struct SubstepCache {
+    key: [u64; 3],
+    n: usize,
+}
+
+impl SubstepCache {
+    fn key(h: f64, dt_max: f64, dt_stable: f64) -> [u64; 3] {
+        [h.to_bits(), dt_max.to_bits(), dt_stable.to_bits()]
+    }
 }
 
 /// [`WkRms::rms`], [`TyreForceMetrics::rms`] and [`TyreForceMetrics::damage`] at the end
@@ -177,8 +195,18 @@ impl Default for Plant {
             force_substepping: false,
             force_baseline_simd: false,
             composed_steps: 0,
+            substep_cache: SubstepCache::default(),
         }
     }
+}
+
+/// An empty composition on the heap. Out of line: building its ~41 KB on the stack inside
+/// the step function would give that function a frame the size of it, probed page by page
+/// at every step (measured: +42 instructions per QuarterCar exchange).
+#[cold]
+#[inline(never)]
+fn new_composition() -> Box<Composed> {
+    Box::default()
 }
 
 impl Plant {
@@ -232,7 +260,7 @@ impl Plant {
         // allocated once per instance, here rather than at instantiation (see the field)
         match self.composed.as_deref_mut() {
             Some(composed) => composed.clear(),
-            None => self.composed = Some(Box::default()),
+            None => self.composed = Some(new_composition()),
         }
         self.last_step_bits = 0;
         self.steps_at_size = 0;
@@ -274,6 +302,26 @@ impl Plant {
     /// default parameters `dt_stable` is far above `dt_max`, so the count is
     /// `ceil(h/dt_max)` as it always was.
     pub fn substeps(&self, h: f64) -> usize {
+        let cache = self.substep_cache;
+        if cache.key == SubstepCache::key(h, self.dt_max, self.dt_stable) {
+            return cache.n;
+        }
+        self.count_substeps(h)
+    }
+
+    /// [`Plant::substeps`], remembered for the next call with the same step size.
+    fn substeps_remembered(&mut self, h: f64) -> usize {
+        let key = SubstepCache::key(h, self.dt_max, self.dt_stable);
+        if self.substep_cache.key != key {
+            self.substep_cache = SubstepCache {
+                key,
+                n: self.count_substeps(h),
+            };
+        }
+        self.substep_cache.n
+    }
+
+    fn count_substeps(&self, h: f64) -> usize {
         let by = |dt: f64| ((h / dt) * (1.0 - 1e-12)).ceil();
         by(self.dt_max)
             .max(by(self.dt_stable))
@@ -333,7 +381,7 @@ impl Plant {
 
     /// [`Plant::step`] with the force loop of layout `L`.
     fn step_with<L: Layout, const FRICTION: bool>(&mut self, t: f64, h: f64) {
-        let n = self.substeps(h);
+        let n = self.substeps_remembered(h);
         if !FRICTION
             && !self.force_substepping
             && n <= MAX_COMPOSED_SUBSTEPS
@@ -345,7 +393,7 @@ impl Plant {
                 self.sizes_composed = self.sizes_composed.saturating_add(1);
             }
             // (allocates only in the first step after a restore from serialized bytes)
-            let composed = self.composed.get_or_insert_with(Box::default);
+            let composed = self.composed.get_or_insert_with(new_composition);
             if !composed.built_for(h) {
                 composed.build(
                     &self.mech,
@@ -456,16 +504,23 @@ impl Plant {
     /// same samples, outputs and state as the sub-stepping, up to rounding.
     #[inline(always)]
     fn composed_step<L: Layout>(&mut self, t: f64, h: f64, n: usize) -> bool {
-        // Taken out for the step (a pointer move) so that the metrics may borrow the plant
-        // while the step reads it; put back on every return.
-        let Some(c) = self.composed.take() else {
+        let Some(c) = self.composed.as_deref() else {
             return false;
         };
         let x0 = c.start_vector(&self.y, &self.inp.z_road, &self.inp.dz_road, &self.inp.u);
         if !c.stays_in_contact(&x0) {
-            self.composed = Some(c);
             return false;
         }
+        // Everything the composition gives, first: the signals after each inner sub-step
+        // and the end state (all linear in x0), so that the metrics below may take the
+        // plant mutably.
+        let inner = (n - 1).min(MAX_COMPOSED_SUBSTEPS - 1);
+        let mut samples = [[0.0; SIG]; MAX_COMPOSED_SUBSTEPS - 1];
+        for (s, sample) in samples[..inner].iter_mut().enumerate() {
+            *sample = c.signals(s, &x0);
+        }
+        let samples = &samples[..inner];
+        let (end, growth) = c.end_state(&x0);
         self.t = t;
         let hs = h / n as f64;
         let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));
@@ -474,21 +529,18 @@ impl Plant {
         // `out[c].f_tyre_dyn`) are written once, for the end of the step, by `fill_from`.
         // No tyre leaves the road in a composed step, and none was off it at the start
         // (`stays_in_contact`), so the lift-off flags stay as they are.
-        let inner = (n - 1).min(MAX_COMPOSED_SUBSTEPS - 1);
         match lockstep.as_mut() {
             Some(window) => {
-                // All samples of the inner sub-steps first, then each metric through all of
-                // them: its state stays in registers instead of going through memory at
-                // every sample. Every metric does the same operations on the same samples in
-                // the same order as sample by sample (the metrics are independent of each
-                // other), so the numbers are the same.
-                let mut samples = [[0.0; SIG]; MAX_COMPOSED_SUBSTEPS - 1];
+                // Each metric through all the samples of the inner sub-steps: its state
+                // stays in registers instead of going through memory at every sample. Every
+                // metric does the same operations on the same samples in the same order as
+                // sample by sample (the metrics are independent of each other), so the
+                // numbers are the same.
                 let mut weights = [(0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
-                for s in 0..inner {
-                    samples[s] = c.signals(s, &x0);
-                    weights[s] = window.advance(t + (s + 1) as f64 * hs);
+                for (s, weight) in weights[..inner].iter_mut().enumerate() {
+                    *weight = window.advance(t + (s + 1) as f64 * hs);
                 }
-                let (samples, weights) = (&samples[..inner], &weights[..inner]);
+                let weights = &weights[..inner];
                 for (p, wk) in self.wk[..np].iter_mut().enumerate() {
                     for (signals, &w) in samples.iter().zip(weights) {
                         wk.update_lockstep(w, signals[p]);
@@ -502,9 +554,8 @@ impl Plant {
             }
             None => {
                 // (the metrics' plain path reads the plant's copies)
-                for s in 0..inner {
-                    let signals = c.signals(s, &x0);
-                    for (acc, &a) in self.acc[..np].iter_mut().zip(&signals) {
+                for (s, signals) in samples.iter().enumerate() {
+                    for (acc, &a) in self.acc[..np].iter_mut().zip(signals) {
                         *acc = a;
                     }
                     for (o, &f) in self.out[..nc].iter_mut().zip(&signals[np..]) {
@@ -514,8 +565,6 @@ impl Plant {
                 }
             }
         }
-        let (end, growth) = c.end_state(&x0);
-        self.composed = Some(c);
         self.y[..2 * NMAX].copy_from_slice(&end);
         for m in 0..3 {
             self.y[2 * NMAX + m] += growth[m];
