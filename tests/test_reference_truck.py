@@ -120,6 +120,19 @@ def test_every_ideal_device_stays_inside_the_held_force_stability_limit(dist):
     assert ceilings[("ideal_wide", "drive")] == pytest.approx(1.77, abs=0.01)
 
 
+@pytest.mark.parametrize("device", truck.REFERENCE_DEVICES)
+def test_fail_safe_floor_on_gravel_stays_inside_every_declared_range(get, device):
+    """The reference's softest cases, each device at its fail-safe floor (0 A, c_min) on the
+    gravel road at every reference speed, run to the end: every FMU refuses an input
+    outside its declared range with fmi2Error, so a run that ends stayed inside them. The
+    main job stopped here once (ideal_wide with c_min = 0, gravel 20 m/s: v_rel 10.06 m/s,
+    beyond the damper's declared 10), and no other test runs these speeds."""
+    for v in truck.SPEEDS:
+        m = get(Case("mr0", "gravel", v, device=device))
+        values = [x for x in m.values() if isinstance(x, float)]
+        assert values and all(math.isfinite(x) for x in values), (device, v)
+
+
 def test_deterministic_and_switches_rebuilt_exactly(dist):
     run = runs.fmpy_runner(dist)
     system = truck.build(dist, Case("hb", "bump", 10.0, noise=True))
