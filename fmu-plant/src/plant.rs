@@ -531,11 +531,12 @@ impl Plant {
         // (`stays_in_contact`), so the lift-off flags stay as they are.
         match lockstep.as_mut() {
             Some(window) => {
-                // Each metric through all the samples of the inner sub-steps: its state
-                // stays in registers instead of going through memory at every sample. Every
-                // metric does the same operations on the same samples in the same order as
-                // sample by sample (the metrics are independent of each other), so the
-                // numbers are the same.
+                // Each metric through all the samples of the inner sub-steps, one metric at
+                // a time (a Wk filter's state still goes through memory at every sample, as
+                // perf shows: its loop holds the call that recomputes its coefficients when
+                // the interval changes; README: a variant without it). Every metric does the same
+                // operations on the same samples in the same order as sample by sample (the
+                // metrics are independent of each other), so the numbers are the same.
                 let mut weights = [(0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
                 for (s, weight) in weights[..inner].iter_mut().enumerate() {
                     *weight = window.advance(t + (s + 1) as f64 * hs);
