@@ -258,10 +258,7 @@ impl Plant {
         self.y = [0.0; NY];
         self.t = start_time;
         // allocated once per instance, here rather than at instantiation (see the field)
-        match self.composed.as_deref_mut() {
-            Some(composed) => composed.clear(),
-            None => self.composed = Some(new_composition()),
-        }
+        self.composed.get_or_insert_with(new_composition).clear();
         self.last_step_bits = 0;
         self.steps_at_size = 0;
         self.last_composed_bits = 0;
@@ -534,9 +531,10 @@ impl Plant {
                 // Each metric through all the samples of the inner sub-steps, one metric at
                 // a time (a Wk filter's state still goes through memory at every sample, as
                 // perf shows: its loop holds the call that recomputes its coefficients when
-                // the interval changes; README: a variant without it). Every metric does the same
-                // operations on the same samples in the same order as sample by sample (the
-                // metrics are independent of each other), so the numbers are the same.
+                // the interval changes; README: a variant without it). Every metric does
+                // the same operations on the same samples in the same order as sample by
+                // sample (the metrics are independent of each other), so the numbers are
+                // the same.
                 let mut weights = [(0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
                 for (s, weight) in weights[..inner].iter_mut().enumerate() {
                     *weight = window.advance(t + (s + 1) as f64 * hs);

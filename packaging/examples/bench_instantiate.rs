@@ -4,15 +4,15 @@
 //! library (the bound: what loading costs before any model code runs), timed in
 //! interleaved rounds of the same run.
 //!
+//! The last column adds `fmi2SetupExperiment` and entering and leaving initialization mode
+//! with the defaults (a plant builds its mechanism there): what a run pays before its first
+//! step, beyond the load.
+//!
 //! Rows: the shipped build (`target/shipped/linux64/`, GUIDs and tokens embedded by
 //! packaging) and, if present, a plain `cargo build --release` of the same source
 //! (`target/release/`, renders the descriptions on first use), for the first and the last
 //! model of each library and HalfTruck. Run after `cargo run --release -p packaging` (linux64 is enough)
 //! and `cargo build --release`:
-//!
-//! The last column adds `fmi2SetupExperiment` and entering and leaving initialization mode
-//! with the defaults (a plant builds its mechanism there): what a run pays before its first
-//! step, beyond the load.
 //!
 //! `nice cargo run --release -p packaging --example bench_instantiate`
 
