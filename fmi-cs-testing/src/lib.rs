@@ -312,7 +312,12 @@ impl<'a> Instance<'a> {
 
     /// setup(0) + enter + exit, asserting OK.
     pub fn initialize(&self) {
-        assert_eq!(self.setup(0.0, None), fmi2OK, "{}", self.log.texts());
+        self.initialize_at(0.0);
+    }
+
+    /// setup(start) + enter + exit, asserting OK.
+    pub fn initialize_at(&self, start: f64) {
+        assert_eq!(self.setup(start, None), fmi2OK, "{}", self.log.texts());
         assert_eq!(self.enter_init(), fmi2OK, "{}", self.log.texts());
         assert_eq!(self.exit_init(), fmi2OK, "{}", self.log.texts());
     }

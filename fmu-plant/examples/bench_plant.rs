@@ -14,6 +14,10 @@
 //!   function marked `#[target_feature(enable = "avx")]` alone measured slower than the
 //!   baseline one, nalgebra's loops not being compiled for it.
 //!
+//! - the same figure late in a run: an instance started at t = 1 h (`fmi2SetupExperiment`),
+//!   where the metrics' sample intervals, differences of times near 3600 s, carry ~1e-12 s
+//!   of rounding (the Wk filters once recomputed their coefficients for it: 5–9× the cost).
+//!
 //! The machine is shared: the two are timed in interleaved rounds and the fastest round of
 //! each is kept, so the ratio holds even when the absolute numbers drift.
 //! Run (briefly, niced): `nice cargo run --release -p fmu-plant --example bench_plant`.
@@ -82,19 +86,30 @@ fn input(k: usize, t: f64) -> f64 {
     1e-3 * (4.0 * (phase - (phase + 0.5).floor()).abs() - 1.0)
 }
 
+/// Start time of the late-run figure: one hour.
+const LATE: f64 = 3600.0;
+
 fn row<M: Model, const N: usize>(lib: &Library, mech: &Mech, substeps: usize) {
-    let inst = Instance::new(lib, &fmi_cs::model_description::guid::<M>());
+    let guid = fmi_cs::model_description::guid::<M>();
+    let inst = Instance::new(lib, &guid);
     inst.initialize();
     let (inputs, outputs) = (real_inputs::<M>(), real_outputs::<M>());
     let (ni, no) = (inputs.len(), outputs.len());
-    let mut ex = Exchange::new(&inst, inputs, outputs, input, H);
+    let mut ex = Exchange::new(&inst, inputs.clone(), outputs.clone(), input, H);
     let mut dense = DenseRk4::<N>::of(mech, substeps);
     let (figure, bound) = cost_beside_bound(|| ex.step(), || dense.step(), 20_000, 5);
+    let late = Instance::new(lib, &guid);
+    late.initialize_at(LATE);
+    let mut ex_late = Exchange::new(&late, inputs, outputs, input, H);
+    ex_late.t = LATE;
+    let (late_figure, late_bound) =
+        cost_beside_bound(|| ex_late.step(), || dense.step(), 20_000, 5);
     println!(
-        "| {:<10} | {:>2} | {ni:>2} in, {no:>2} out | {substeps:>2} | {figure:>7.0} | {bound:>7.0} | {:>5.2} |",
+        "| {:<10} | {:>2} | {ni:>2} in, {no:>2} out | {substeps:>2} | {figure:>7.0} | {bound:>7.0} | {:>5.2} | {late_figure:>7.0} | {:>5.2} |",
         M::MODEL_IDENTIFIER,
         N,
-        figure / bound
+        figure / bound,
+        late_figure / late_bound
     );
 }
 
@@ -125,8 +140,8 @@ fn step_costs(lib: &Library) {
         "(composed step with AVX: {})\n",
         std::arch::is_x86_feature_detected!("avx")
     );
-    println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio | ns per step from t = 1 h | ratio |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     let subs = |p: &fmu_plant::plant::Plant| p.substeps(H);
     let m = QuarterCar::default();
     row::<QuarterCar, 4>(lib, &m.plant.mech, subs(&m.plant));

@@ -38,7 +38,8 @@
 //! coefficients — no state conversion, no prewarping choice; (b) it is exact (for a
 //! piecewise-linear input) and unconditionally stable for any `dt`, no frequency warping;
 //! (c) it costs 4 complex multiply–adds per sample; the coefficients (4 complex exponentials)
-//! are cached and recomputed only when `dt` changes by more than 1e-9 relative. The only
+//! are cached and recomputed only when `dt` changes by more than 1e-9 relative or, late in a
+//! run, by more than the rounding of the sample times it is taken from. The only
 //! error is the reconstruction of a sampled signal by straight lines: for a sine of
 //! frequency f the response is scaled by sinc²(f·dt) ≈ 1 − (π·f·dt)²/3, i.e. −0.33 % at
 //! f = 1/(32·dt) (31 Hz at dt = 1 ms, 315 Hz at dt = 0.1 ms), −3.2 % at f = 1/(10·dt).
@@ -365,12 +366,20 @@ impl WkFilter {
     /// `dt ≤ 0` (or not finite) only replaces the held input sample.
     #[inline]
     pub fn step(&mut self, dt: f64, u: f64) -> f64 {
+        self.step_at(0.0, dt, u)
+    }
+
+    /// [`WkFilter::step`] to a sample at time `t` (s): `dt` is then taken as a difference
+    /// of two times near `t`, and an interval within their rounding of the one the
+    /// coefficients were computed for reuses them ([`time_rounding`]).
+    #[inline]
+    pub fn step_at(&mut self, t: f64, dt: f64, u: f64) -> f64 {
         // (0 < dt < ∞ is `dt > 0 && dt.is_finite()` in two comparisons; false for NaN)
         if !(dt > 0.0 && dt < f64::INFINITY) {
             self.u_prev = u;
             return self.y;
         }
-        self.step_positive(dt, u)
+        self.step_positive(t, dt, u)
     }
 
     /// Weighted value at the last sample.
@@ -682,13 +691,13 @@ impl Lockstep {
     }
 
     /// The next sample time: returns `0.5·dt` (the trapezoid weight of every accumulator)
-    /// and `dt` (the Wk filters' interval), as [`Window::advance`] computes them.
+    /// and `dt` (the Wk filters' interval), as [`Window::advance`] computes them, and `t`.
     #[inline(always)]
-    pub(crate) fn advance(&mut self, t: f64) -> (f64, f64) {
+    pub(crate) fn advance(&mut self, t: f64) -> (f64, f64, f64) {
         let dt = t - self.t_prev;
         self.t_prev = t;
         self.elapsed += dt;
-        (0.5 * dt, dt)
+        (0.5 * dt, dt, t)
     }
 
     /// Write the shared window back into every metric (their own last samples are
@@ -707,9 +716,12 @@ impl WkFilter {
     /// [`WkFilter::step`] for `0 < dt < ∞` (checked by `step`, or once per step by the
     /// lockstep path).
     #[inline(always)]
-    fn step_positive(&mut self, dt: f64, u: f64) -> f64 {
-        // Reuse the coefficients when dt is the same up to round-off of t + k·h sums.
-        if (dt - self.dt_cached).abs() > 1e-9 * dt {
+    fn step_positive(&mut self, t: f64, dt: f64, u: f64) -> f64 {
+        // Reuse the coefficients when dt is the same up to the rounding of the sample
+        // times (the second test runs only where the first fails: late in a run, or at a
+        // new step size).
+        let off = (dt - self.dt_cached).abs();
+        if off > 1e-9 * dt && off > time_rounding(dt, t) {
             self.discretise(dt);
         }
         let (u0, u1) = (self.u_prev, u);
@@ -724,6 +736,24 @@ impl WkFilter {
         self.y = self.output();
         self.y
     }
+}
+
+/// How far a sample interval `dt` ending at time `t` may be from the interval the Wk
+/// coefficients were computed for and still reuse them, besides 1e-9 of `dt`: the rounding
+/// of the sample times near `t` that `dt` is a difference of (16 ε·|t|, at most 1e-4 of
+/// `dt`).
+///
+/// Why the second term: at 1e-9 alone, an interval of 0.1 ms taken from times past ~500 s
+/// (whose rounding is ~1e-13 s) differs from the cached one by more than the tolerance at
+/// many samples, and each such sample recomputed the coefficients (four complex
+/// exponentials and two 20-term series): a QuarterCar step at t ≈ 1 h cost 9× one at the
+/// start (measured, README). Reusing them within the times' own rounding moves the
+/// response by less than that rounding moves the samples. The cap keeps a step size a
+/// master really changed (by more than 0.01 %) a new interval up to t ≈ 3·10⁶ s at 0.1 ms.
+/// Below ~28 s at 0.1 ms the first term is the larger, as it was alone before.
+#[inline(always)]
+fn time_rounding(dt: f64, t: f64) -> f64 {
+    (16.0 * f64::EPSILON * t.abs()).min(1e-4 * dt)
 }
 
 impl RunningStats {
@@ -756,8 +786,8 @@ fn max_abs_with(m: f64, x: f64) -> f64 {
 impl WkRms {
     /// [`WkRms::update`] on the lockstep path.
     #[inline(always)]
-    pub(crate) fn update_lockstep(&mut self, (half_dt, dt): (f64, f64), a: f64) {
-        let y = self.filter.step_positive(dt, a);
+    pub(crate) fn update_lockstep(&mut self, (half_dt, dt, t): (f64, f64, f64), a: f64) {
+        let y = self.filter.step_positive(t, dt, a);
         self.stats.update_lockstep(half_dt, y);
     }
 }
@@ -765,7 +795,7 @@ impl WkRms {
 impl TyreForceMetrics {
     /// [`TyreForceMetrics::update`] on the lockstep path.
     #[inline(always)]
-    pub(crate) fn update_lockstep(&mut self, (half_dt, _): (f64, f64), f_dyn: f64) {
+    pub(crate) fn update_lockstep(&mut self, (half_dt, _, _): (f64, f64, f64), f_dyn: f64) {
         self.stats.update_lockstep(half_dt, f_dyn);
         let d = &mut self.damage;
         let fourth = d.instantaneous(f_dyn);
@@ -799,7 +829,7 @@ impl WkRms {
     #[inline]
     pub fn update(&mut self, t: f64, a: f64) {
         let y = if self.stats.win.has_prev {
-            self.filter.step(t - self.stats.win.t_prev, a)
+            self.filter.step_at(t, t - self.stats.win.t_prev, a)
         } else {
             self.filter.reset(a);
             self.filter.value()
@@ -1297,6 +1327,46 @@ mod tests {
         assert!(wa[1].rms() > 0.0 && ta[1].damage() > 1.0);
         // a sub-step too short for its times to increase strictly is refused
         assert!(Lockstep::begin(&wb, &tb, 1e9, 1e-9, 10).is_none());
+    }
+
+    /// Late in a run the sample intervals, differences of times near `t`, jitter by the
+    /// times' rounding: the coefficients are still computed once for a step size (they
+    /// used to be recomputed at many samples past ~500 s of simulated time), and a master
+    /// that changes its step by 0.1 % still gets new ones.
+    #[test]
+    fn coefficients_are_computed_once_per_step_size_late_in_a_run() {
+        for t0 in [0.0, 3600.0, 86_400.0, 1e6] {
+            for (h, n) in [(1e-3, 10), (1e-3, 3), (5e-4, 7)] {
+                let mut m = WkRms::new(0.0);
+                m.update(t0, 0.0);
+                let mut t = t0;
+                let mut run = |m: &mut WkRms, h: f64, steps: usize| {
+                    let hs = h / n as f64;
+                    let mut cached = None;
+                    for step in 0..steps {
+                        for s in 0..n {
+                            let ts = t + (s + 1) as f64 * hs;
+                            m.update(ts, (31.4 * ts).sin());
+                            // a recomputation always sets an interval other than the one
+                            // cached (else it is the same one): the bits would change
+                            let bits = m.filter.dt_cached.to_bits();
+                            let first = *cached.get_or_insert(bits);
+                            assert_eq!(first, bits, "t0 {t0}, h {h}, n {n}, step {step}");
+                        }
+                        // the master's clock, as FMPy and the testing Exchange keep it
+                        t += h;
+                    }
+                    f64::from_bits(cached.unwrap())
+                };
+                let before = run(&mut m, h, 5000);
+                let after = run(&mut m, h * 1.001, 10);
+                assert!(
+                    (after / before - 1.001).abs() < 1e-6,
+                    "{t0} {h}: {before} → {after}"
+                );
+                assert!(m.rms().is_finite() && m.rms() > 0.0);
+            }
+        }
     }
 
     /// Not a test: `cargo test --release -p fmu-plant metrics::tests::bench -- --ignored --nocapture`.

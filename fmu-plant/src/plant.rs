@@ -535,7 +535,7 @@ impl Plant {
                 // the same operations on the same samples in the same order as sample by
                 // sample (the metrics are independent of each other), so the numbers are
                 // the same.
-                let mut weights = [(0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
+                let mut weights = [(0.0, 0.0, 0.0); MAX_COMPOSED_SUBSTEPS - 1];
                 for (s, weight) in weights[..inner].iter_mut().enumerate() {
                     *weight = window.advance(t + (s + 1) as f64 * hs);
                 }
