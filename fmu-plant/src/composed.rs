@@ -36,7 +36,7 @@
 //! laid out column by column so that one loop over `x₀` updates all rows at once in vector
 //! registers, each row's sum in the same order on every platform. The build uses nalgebra.
 
-use crate::mech::{Mech, Point, EMAX, NMAX, NY, RMAX, UMAX};
+use crate::mech::{Mech, Point, Shape, EMAX, NMAX, NY, RMAX, UMAX};
 use crate::plant::{CornerMap, CMAX, PMAX};
 use nalgebra::{SMatrix, SVector};
 
@@ -60,6 +60,24 @@ pub fn steps_before_composing(h_bits: u64, last_composed_bits: u64, sizes_compos
         STEPS_BEFORE_COMPOSING << sizes_composed.min(9)
     }
 }
+/// Columns of `x₀`, `2n + 2·roads + forces`, for `n` DOFs and elements of these shapes (as
+/// [`Composed::build`] counts them from the elements: the highest road and force index
+/// + 1).
+pub const fn columns(n: usize, shapes: &[Shape]) -> usize {
+    let (mut roads, mut forces, mut i) = (0, 0, 0);
+    while i < shapes.len() {
+        let s = shapes[i];
+        if s.road >= 0 && s.road as usize + 1 > roads {
+            roads = s.road as usize + 1;
+        }
+        if s.ext >= 0 && s.ext as usize + 1 > forces {
+            forces = s.ext as usize + 1;
+        }
+        i += 1;
+    }
+    2 * n + 2 * roads + forces
+}
+
 /// Length of the augmented start vector `x₀` at most (its columns).
 const W: usize = 2 * NMAX + 2 * RMAX + UMAX;
 /// Signals sampled after every sub-step: the measuring points' accelerations, then each
@@ -505,16 +523,16 @@ impl Composed {
     /// the step from `x₀`: its force at the start less the most the stage points can move
     /// it, `Σ_k dev_k·|x₀_k|`.
     #[inline(always)]
-    pub fn stays_in_contact(&self, x: &[f64; W]) -> bool {
+    pub fn stays_in_contact(&self, x: &[f64; W], w: usize) -> bool {
         if self.tyres == 0 {
             return true;
         }
-        let f0 = combine(&self.contact_f0, x, self.w);
+        let f0 = combine(&self.contact_f0, x, w);
         let mut magnitude = [0.0; W];
         for k in 0..W {
             magnitude[k] = x[k].abs();
         }
-        let dev = combine(&self.contact_dev, &magnitude, self.w);
+        let dev = combine(&self.contact_dev, &magnitude, w);
         // (an unused lane has floor −∞: it passes)
         (0..CMAX).all(|c| f0[c] - dev[c] > self.contact_floor[c])
     }
@@ -522,9 +540,9 @@ impl Composed {
     /// Positions and velocities at the end of the step (`q` in `[..NMAX]`, `q̇` in
     /// `[NMAX..]`, as in the plant's state), and the growth of the three energy integrals.
     #[inline(always)]
-    pub fn end_state(&self, x: &[f64; W]) -> ([f64; 2 * NMAX], [f64; 3]) {
-        let state = combine(&self.end, x, self.w);
-        let w = self.w.min(W);
+    pub fn end_state(&self, x: &[f64; W], w: usize) -> ([f64; 2 * NMAX], [f64; 3]) {
+        let state = combine(&self.end, x, w);
+        let w = w.min(W);
         let (roads, forces) = (self.roads.min(RMAX), self.forces.min(UMAX));
         let forms = combine_rows(&self.work, x, w, roads + forces);
         let held = |l: usize| x[self.work_column[l].min(W - 1)] * forms[l];
@@ -559,12 +577,17 @@ impl Composed {
     /// The signals after inner sub-step `s + 1` (`s + 1 < n_sub`): the points'
     /// accelerations, then the corners' dynamic tyre forces.
     #[inline(always)]
-    pub fn signals(&self, s: usize, x: &[f64; W]) -> [f64; SIG] {
+    pub fn signals(&self, s: usize, x: &[f64; W], w: usize) -> [f64; SIG] {
         combine_rows(
             &self.signals[s.min(MAX_COMPOSED_SUBSTEPS - 2)],
             x,
-            self.w,
+            w,
             self.signal_count,
         )
+    }
+
+    /// Columns of `x₀` in use (as [`columns`] counts them for a layout the mechanism fits).
+    pub fn columns(&self) -> usize {
+        self.w
     }
 }

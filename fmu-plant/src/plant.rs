@@ -504,8 +504,19 @@ impl Plant {
         let Some(c) = self.composed.as_deref() else {
             return false;
         };
+        // The columns in use as a constant of the layout where it has one, so that every
+        // loop over them below is unrolled (the same operations in the same order: the same
+        // numbers); they are the mechanism's own (a test checks every plant).
+        let w = if L::COLUMNS > 0 {
+            L::COLUMNS
+        } else {
+            c.columns()
+        };
+        if w != c.columns() {
+            return false;
+        }
         let x0 = c.start_vector(&self.y, &self.inp.z_road, &self.inp.dz_road, &self.inp.u);
-        if !c.stays_in_contact(&x0) {
+        if !c.stays_in_contact(&x0, w) {
             return false;
         }
         // Everything the composition gives, first: the signals after each inner sub-step
@@ -514,10 +525,10 @@ impl Plant {
         let inner = (n - 1).min(MAX_COMPOSED_SUBSTEPS - 1);
         let mut samples = [[0.0; SIG]; MAX_COMPOSED_SUBSTEPS - 1];
         for (s, sample) in samples[..inner].iter_mut().enumerate() {
-            *sample = c.signals(s, &x0);
+            *sample = c.signals(s, &x0, w);
         }
         let samples = &samples[..inner];
-        let (end, growth) = c.end_state(&x0);
+        let (end, growth) = c.end_state(&x0, w);
         self.t = t;
         let hs = h / n as f64;
         let (np, nc) = (self.np.min(PMAX), self.nc.min(CMAX));

@@ -1342,3 +1342,28 @@ fn composed_step_is_the_same_with_and_without_avx() {
     check::<HalfTruck>(|m| &mut m.plant);
     check::<Seat>(|m| &mut m.plant);
 }
+
+/// A layout's column count is its mechanism's: where they differed, the composed step would
+/// refuse every step (and the plant would sub-step, slower, with the same numbers).
+#[test]
+fn every_layout_counts_the_columns_of_its_composition() {
+    use crate::mech::Layout;
+    fn check<M: Model>(plant: fn(&mut M) -> &mut Plant, columns: usize) {
+        let mut m = M::default();
+        m.initialize(0.0).unwrap();
+        for k in 0..10 {
+            drive_inputs(&mut m, k as f64 * 1e-3, 0.001, 20.0);
+            m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
+        }
+        let p = plant(&mut m);
+        let built = p.composed.as_ref().expect("a composition").columns();
+        assert_eq!(built, columns, "{}", M::MODEL_IDENTIFIER);
+        assert!(p.composed_steps > 0, "{}", M::MODEL_IDENTIFIER);
+    }
+    check::<QuarterCar>(|m| &mut m.plant, QuarterCarLayout::COLUMNS);
+    check::<HalfCar>(|m| &mut m.plant, PitchPlaneLayout::COLUMNS);
+    check::<Motorcycle>(|m| &mut m.plant, PitchPlaneLayout::COLUMNS);
+    check::<FullCar>(|m| &mut m.plant, FullCarLayout::COLUMNS);
+    check::<HalfTruck>(|m| &mut m.plant, HalfTruckLayout::COLUMNS);
+    check::<Seat>(|m| &mut m.plant, SeatLayout::COLUMNS);
+}
