@@ -83,8 +83,6 @@ const W: usize = 2 * NMAX + 2 * RMAX + UMAX;
 /// Signals sampled after every sub-step: the measuring points' accelerations, then each
 /// corner's dynamic tyre force (at most 3 + 4, padded to 8 lanes).
 pub const SIG: usize = 8;
-/// Products `x_i x_j`, `i ≤ j`, of the dissipation's quadratic form.
-const PAIRS: usize = W * (W + 1) / 2;
 /// Linear forms of the two works: one per road rate and one per external force.
 const WORK: usize = RMAX + UMAX;
 /// A tyre's total force must stay above this fraction of its static load at every stage
@@ -117,9 +115,10 @@ pub struct Composed {
     end: [[f64; 2 * NMAX]; W],
     /// `signals[s][k][j]`: coefficient of `x₀[k]` in signal `j` after sub-step `s + 1`.
     signals: [[[f64; SIG]; W]; MAX_COMPOSED_SUBSTEPS - 1],
-    /// Coefficient of the product `x_i x_j` (pairs `i ≤ j` in row order) in the step's
-    /// growth of the dissipated energy.
-    dissipation: [f64; PAIRS],
+    /// `dissipation[i][j]`: coefficient of the product `x_i x_j`, `i ≤ j`, in the step's
+    /// growth of the dissipated energy (0 for `i > j`): the upper triangle of its quadratic
+    /// form by rows, read along a row or combined lane-parallel ([`quadratic`]).
+    dissipation: [[f64; W]; W],
     /// `work[k][l]`: coefficient of `x₀[k]` in linear form `l` of the works; the step's
     /// road work is `Σ x₀[work_column[l]]·form_l` over the first `roads` forms, the
     /// damper work the same over the next `forces`.
@@ -150,7 +149,7 @@ impl Default for Composed {
             forces: 0,
             end: [[0.0; 2 * NMAX]; W],
             signals: [[[0.0; SIG]; W]; MAX_COMPOSED_SUBSTEPS - 1],
-            dissipation: [0.0; PAIRS],
+            dissipation: [[0.0; W]; W],
             work: [[0.0; WORK]; W],
             work_column: [0; WORK],
             signal_count: 0,
@@ -210,6 +209,64 @@ fn combine_rows<const L: usize>(
         5..=8 => combine_first::<8, L>(cols, x, w),
         _ => combine(cols, x, w),
     }
+}
+
+/// `Σ_{i≤j} q_ij x_i x_j` over the first `w` entries of `x`, from the upper triangle `q` by
+/// rows (0 below the diagonal and beyond `w`): `Σ_j x_j·(Σ_i x_i·q_i)_j`, the rows combined
+/// lane-parallel in as many lanes as `w` needs (in steps of 4), then the products with `x`
+/// in four interleaved partial sums.
+///
+/// Up to 8 columns (QuarterCar's 7) row by row instead, each row in two interleaved partial
+/// sums, which unrolls whole where `w` is a constant: measured faster there (QuarterCar
+/// 448 against 482 ns an exchange), slower above (Seat's 9 columns: 573–678 against
+/// 514–536 ns; FullCar's 26: 1 235–1 265 against 1 159–1 169).
+#[inline(always)]
+fn quadratic(q: &[[f64; W]; W], x: &[f64; W], w: usize) -> f64 {
+    match w {
+        0..=8 => quadratic_by_rows(q, x, w),
+        9..=12 => quadratic_in::<12>(q, x, w),
+        13..=16 => quadratic_in::<16>(q, x, w),
+        17..=20 => quadratic_in::<20>(q, x, w),
+        21..=24 => quadratic_in::<24>(q, x, w),
+        _ => quadratic_in::<W>(q, x, w),
+    }
+}
+
+/// [`quadratic`] as `Σ_i x_i·(Σ_{j≥i} q_ij x_j)`, row by row.
+#[inline(always)]
+fn quadratic_by_rows(q: &[[f64; W]; W], x: &[f64; W], w: usize) -> f64 {
+    let w = w.min(W);
+    let mut sum = 0.0;
+    for (i, row) in q.iter().enumerate().take(w) {
+        let (mut even, mut odd) = (0.0, 0.0);
+        let mut j = i;
+        while j + 1 < w {
+            even += row[j] * x[j];
+            odd += row[j + 1] * x[j + 1];
+            j += 2;
+        }
+        let tail = if j < w { row[j] * x[j] } else { 0.0 };
+        sum += x[i] * ((even + odd) + tail);
+    }
+    sum
+}
+
+/// [`quadratic`] in the first `F` lanes.
+#[inline(always)]
+fn quadratic_in<const F: usize>(q: &[[f64; W]; W], x: &[f64; W], w: usize) -> f64 {
+    // the even and the odd rows in two sums: two chains of additions half as long
+    let mut lanes = [[0.0; F]; 2];
+    for i in 0..w.min(W) {
+        let (row, xi) = (&q[i], x[i]);
+        for j in 0..F.min(W) {
+            lanes[i % 2][j] += row[j] * xi;
+        }
+    }
+    let mut partial = [0.0; 4];
+    for j in 0..F.min(W) {
+        partial[j % 4] += x[j] * (lanes[0][j] + lanes[1][j]);
+    }
+    (partial[0] + partial[1]) + (partial[2] + partial[3])
 }
 
 /// The sum of `S_jᵀ P S_j` over the RK4 stages with their weights, times `hs/6`: the
@@ -436,16 +493,15 @@ impl Composed {
                 self.end[k][NMAX + i] = phi[(n + i, k)];
             }
         }
-        let mut pair = 0;
         let dissipation = &energy[2];
-        for i in 0..w {
-            for j in i..w {
-                self.dissipation[pair] = if i == j {
+        self.dissipation = [[0.0; W]; W];
+        for j in 0..w {
+            for i in 0..=j {
+                self.dissipation[i][j] = if i == j {
                     dissipation[(i, i)]
                 } else {
                     dissipation[(i, j)] + dissipation[(j, i)]
                 };
-                pair += 1;
             }
         }
         // x₀ᵀQx₀ = Σ_{d∈D} x_d·(Σ_{j∉D} (q_dj + q_jd)·x_j + Σ_{d'∈D} q_dd'·x_d') where Q has
@@ -529,7 +585,7 @@ impl Composed {
         }
         let f0 = combine(&self.contact_f0, x, w);
         let mut magnitude = [0.0; W];
-        for k in 0..W {
+        for k in 0..w.min(W) {
             magnitude[k] = x[k].abs();
         }
         let dev = combine(&self.contact_dev, &magnitude, w);
@@ -550,27 +606,9 @@ impl Composed {
         let damper_work = (roads..roads + forces)
             .map(held)
             .fold(0.0, |sum, v| sum + v);
-        // Σ_i x_i·(Σ_{j≥i} q_ij x_j), each row in two interleaved partial sums: the rows and
-        // their halves are independent chains of additions (one chain through all the
-        // pairs, a truck's 253, cost the latency of as many additions).
-        let mut dissipated = 0.0;
-        let mut row_start = 0;
-        for i in 0..w {
-            let len = w - i;
-            let q = &self.dissipation[row_start.min(PAIRS)..(row_start + len).min(PAIRS)];
-            let (q_pairs, x_pairs) = (q.chunks_exact(2), x[i..w].chunks_exact(2));
-            let tail = match (q_pairs.remainder(), x_pairs.remainder()) {
-                ([q], [x]) => q * x,
-                _ => 0.0,
-            };
-            let (mut even, mut odd) = (0.0, 0.0);
-            for (q, x) in q_pairs.zip(x_pairs) {
-                even += q[0] * x[0];
-                odd += q[1] * x[1];
-            }
-            dissipated += x[i] * ((even + odd) + tail);
-            row_start += len;
-        }
+        // Σ_i x_i·(Σ_{j≥i} q_ij x_j) lane-parallel: it used to be a loop over the packed
+        // triangle row by row, whose overhead cost HalfCar ~880 instructions per step.
+        let dissipated = quadratic(&self.dissipation, x, w);
         (state, [road_work, damper_work, dissipated])
     }
 

@@ -1024,7 +1024,9 @@ fn outputs_bit_identical_over_3000_steps() {
         0x7a5ed3d5783c49e4,
         0xc79625d7777a67be,
         0xeb25ac47de33b011,
-        0xf61ca5a436e37781,
+        // (HalfTruck's composed bits moved on 2026-12-22 in `energy.dissipated` alone, by
+        // ~1e-15 relative: its quadratic form is now summed lane-parallel)
+        0xc95fddbb294ea23c,
         0x0df332c54167324b,
     ];
     for ((name, (hash, _)), want) in substepped.iter().zip(want_substepped) {
