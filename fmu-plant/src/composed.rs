@@ -64,6 +64,13 @@ pub fn steps_before_composing(h_bits: u64, last_composed_bits: u64, sizes_compos
 /// [`Composed::build`] counts them from the elements: the highest road and force index
 /// + 1).
 pub const fn columns(n: usize, shapes: &[Shape]) -> usize {
+    let (roads, forces) = inputs(shapes);
+    2 * n + 2 * roads + forces
+}
+
+/// Road inputs and external forces that elements of these shapes read (the highest index
+/// of each + 1).
+pub const fn inputs(shapes: &[Shape]) -> (usize, usize) {
     let (mut roads, mut forces, mut i) = (0, 0, 0);
     while i < shapes.len() {
         let s = shapes[i];
@@ -75,7 +82,7 @@ pub const fn columns(n: usize, shapes: &[Shape]) -> usize {
         }
         i += 1;
     }
-    2 * n + 2 * roads + forces
+    (roads, forces)
 }
 
 /// Length of the augmented start vector `x₀` at most (its columns).
@@ -555,6 +562,10 @@ impl Composed {
     }
 
     /// `x₀` of the step from the state and the held inputs.
+    ///
+    /// `sizes` are [`Composed::sizes`], passed in so that a caller who knows them as
+    /// constants (a layout) has the copies compiled to fixed moves instead of `memcpy`
+    /// calls of a run-time length (five per step, each with its `vzeroupper`).
     #[inline(always)]
     pub fn start_vector(
         &self,
@@ -562,17 +573,22 @@ impl Composed {
         z_road: &[f64],
         dz_road: &[f64],
         u: &[f64],
+        (n, roads, forces): (usize, usize, usize),
     ) -> [f64; W] {
         let mut x = [0.0; W];
-        let (n, roads) = (self.n.min(NMAX), self.roads.min(RMAX));
+        let (n, roads, forces) = (n.min(NMAX), roads.min(RMAX), forces.min(UMAX));
         x[..n].copy_from_slice(&y[..n]);
         x[n..2 * n].copy_from_slice(&y[NMAX..NMAX + n]);
         x[2 * n..2 * n + roads].copy_from_slice(&z_road[..roads]);
         x[2 * n + roads..2 * n + 2 * roads].copy_from_slice(&dz_road[..roads]);
-        for j in 0..self.forces.min(UMAX) {
-            x[2 * n + 2 * roads + j] = u[j];
-        }
+        x[2 * n + 2 * roads..2 * n + 2 * roads + forces].copy_from_slice(&u[..forces]);
         x
+    }
+
+    /// DOFs, road inputs and external forces of the mechanism built for: the columns of
+    /// `x₀` are `2n + 2·roads + forces`.
+    pub fn sizes(&self) -> (usize, usize, usize) {
+        (self.n, self.roads, self.forces)
     }
 
     /// Whether every tyre keeps a total force above its margin at every RK4 stage point of

@@ -236,6 +236,8 @@ pub trait Layout {
     /// ([`crate::composed::columns`]); 0: known only at run time (the generic loop). A
     /// constant lets the composed step's loops over the columns be unrolled whole.
     const COLUMNS: usize = crate::composed::columns(Self::N, Self::SHAPES);
+    /// Road inputs and external forces the elements read ([`crate::composed::inputs`]).
+    const INPUTS: (usize, usize) = crate::composed::inputs(Self::SHAPES);
     /// The element loop: forces on the DOFs `gen`, powers `[road, external, dissipated]`
     /// and what `REC` asks for (see [`rec`]) of the state of every element.
     ///

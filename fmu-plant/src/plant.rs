@@ -504,18 +504,19 @@ impl Plant {
         let Some(c) = self.composed.as_deref() else {
             return false;
         };
-        // The columns in use as a constant of the layout where it has one, so that every
-        // loop over them below is unrolled (the same operations in the same order: the same
+        // The sizes as constants of the layout where it has them, so that every loop over
+        // the columns below is unrolled (the same operations in the same order: the same
         // numbers); they are the mechanism's own (a test checks every plant).
-        let w = if L::COLUMNS > 0 {
-            L::COLUMNS
+        let (w, sizes) = if L::COLUMNS > 0 {
+            (L::COLUMNS, (L::N, L::INPUTS.0, L::INPUTS.1))
         } else {
-            c.columns()
+            (c.columns(), c.sizes())
         };
-        if w != c.columns() {
+        if w != c.columns() || sizes != c.sizes() {
             return false;
         }
-        let x0 = c.start_vector(&self.y, &self.inp.z_road, &self.inp.dz_road, &self.inp.u);
+        let (z, dz, u) = (&self.inp.z_road, &self.inp.dz_road, &self.inp.u);
+        let x0 = c.start_vector(&self.y, z, dz, u, sizes);
         if !c.stays_in_contact(&x0, w) {
             return false;
         }

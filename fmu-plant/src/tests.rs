@@ -1345,12 +1345,12 @@ fn composed_step_is_the_same_with_and_without_avx() {
     check::<Seat>(|m| &mut m.plant);
 }
 
-/// A layout's column count is its mechanism's: where they differed, the composed step would
+/// A layout's sizes (DOFs, inputs, columns) are its mechanism's: where they differed, the composed step would
 /// refuse every step (and the plant would sub-step, slower, with the same numbers).
 #[test]
 fn every_layout_counts_the_columns_of_its_composition() {
     use crate::mech::Layout;
-    fn check<M: Model>(plant: fn(&mut M) -> &mut Plant, columns: usize) {
+    fn check<L: Layout, M: Model>(plant: fn(&mut M) -> &mut Plant) {
         let mut m = M::default();
         m.initialize(0.0).unwrap();
         for k in 0..10 {
@@ -1358,14 +1358,16 @@ fn every_layout_counts_the_columns_of_its_composition() {
             m.do_step(k as f64 * 1e-3, 1e-3).unwrap();
         }
         let p = plant(&mut m);
-        let built = p.composed.as_ref().expect("a composition").columns();
-        assert_eq!(built, columns, "{}", M::MODEL_IDENTIFIER);
+        let built = p.composed.as_ref().expect("a composition");
+        let id = M::MODEL_IDENTIFIER;
+        assert_eq!(built.columns(), L::COLUMNS, "{id}");
+        assert_eq!(built.sizes(), (L::N, L::INPUTS.0, L::INPUTS.1), "{id}");
         assert!(p.composed_steps > 0, "{}", M::MODEL_IDENTIFIER);
     }
-    check::<QuarterCar>(|m| &mut m.plant, QuarterCarLayout::COLUMNS);
-    check::<HalfCar>(|m| &mut m.plant, PitchPlaneLayout::COLUMNS);
-    check::<Motorcycle>(|m| &mut m.plant, PitchPlaneLayout::COLUMNS);
-    check::<FullCar>(|m| &mut m.plant, FullCarLayout::COLUMNS);
-    check::<HalfTruck>(|m| &mut m.plant, HalfTruckLayout::COLUMNS);
-    check::<Seat>(|m| &mut m.plant, SeatLayout::COLUMNS);
+    check::<QuarterCarLayout, QuarterCar>(|m| &mut m.plant);
+    check::<PitchPlaneLayout, HalfCar>(|m| &mut m.plant);
+    check::<PitchPlaneLayout, Motorcycle>(|m| &mut m.plant);
+    check::<FullCarLayout, FullCar>(|m| &mut m.plant);
+    check::<HalfTruckLayout, HalfTruck>(|m| &mut m.plant);
+    check::<SeatLayout, Seat>(|m| &mut m.plant);
 }
