@@ -524,11 +524,16 @@ impl Plant {
         // and the end state (all linear in x0), so that the metrics below may take the
         // plant mutably.
         let inner = (n - 1).min(MAX_COMPOSED_SUBSTEPS - 1);
-        let mut samples = [[0.0; SIG]; MAX_COMPOSED_SUBSTEPS - 1];
-        for (s, sample) in samples[..inner].iter_mut().enumerate() {
-            *sample = c.signals(s, &x0, w);
+        // Uninitialised rows, of which the first `inner` are written: zeroing all of them
+        // first was a 1.2 KB `memset` call at every step.
+        let mut rows = [std::mem::MaybeUninit::<[f64; SIG]>::uninit(); MAX_COMPOSED_SUBSTEPS - 1];
+        for (s, row) in rows[..inner].iter_mut().enumerate() {
+            row.write(c.signals(s, &x0, w));
         }
-        let samples = &samples[..inner];
+        // SAFETY: the first `inner` rows were written just above; `MaybeUninit<T>` has the
+        // layout of `T`.
+        let samples: &[[f64; SIG]] =
+            unsafe { std::slice::from_raw_parts(rows.as_ptr().cast::<[f64; SIG]>(), inner) };
         let (end, growth) = c.end_state(&x0, w);
         self.t = t;
         let hs = h / n as f64;
