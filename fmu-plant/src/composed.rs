@@ -60,17 +60,10 @@ pub fn steps_before_composing(h_bits: u64, last_composed_bits: u64, sizes_compos
         STEPS_BEFORE_COMPOSING << sizes_composed.min(9)
     }
 }
-/// Columns of `x₀`, `2n + 2·roads + forces`, for `n` DOFs and elements of these shapes (as
-/// [`Composed::build`] counts them from the elements: the highest road and force index
-/// + 1).
-pub const fn columns(n: usize, shapes: &[Shape]) -> usize {
-    let (roads, forces) = inputs(shapes);
-    2 * n + 2 * roads + forces
-}
-
-/// Road inputs and external forces that elements of these shapes read (the highest index
-/// of each + 1).
-pub const fn inputs(shapes: &[Shape]) -> (usize, usize) {
+/// DOFs, road inputs and external forces of a mechanism of `n` DOFs whose elements have
+/// these shapes, as [`Composed::build`] counts them from the elements (the highest road
+/// and force index + 1).
+pub const fn sizes(n: usize, shapes: &[Shape]) -> (usize, usize, usize) {
     let (mut roads, mut forces, mut i) = (0, 0, 0);
     while i < shapes.len() {
         let s = shapes[i];
@@ -82,7 +75,12 @@ pub const fn inputs(shapes: &[Shape]) -> (usize, usize) {
         }
         i += 1;
     }
-    (roads, forces)
+    (n, roads, forces)
+}
+
+/// Columns of `x₀` for these [`sizes`]: `2n + 2·roads + forces`.
+pub const fn columns((n, roads, forces): (usize, usize, usize)) -> usize {
+    2 * n + 2 * roads + forces
 }
 
 /// Length of the augmented start vector `x₀` at most (its columns).
@@ -111,8 +109,6 @@ pub struct Composed {
     /// The build for `h_bits` applies (else the plant sub-steps at that size).
     usable: bool,
     n_sub: usize,
-    /// Columns of `x₀` in use: `2n + 2·roads + forces`.
-    w: usize,
     n: usize,
     roads: usize,
     forces: usize,
@@ -150,7 +146,6 @@ impl Default for Composed {
             h_bits: None,
             usable: false,
             n_sub: 0,
-            w: 0,
             n: 0,
             roads: 0,
             forces: 0,
@@ -554,7 +549,6 @@ impl Composed {
         self.tyres = tyres;
         self.signal_count = points.len() + corners.len();
         self.n_sub = n_sub;
-        self.w = w;
         self.n = n;
         self.roads = roads;
         self.forces = forces;
@@ -638,10 +632,5 @@ impl Composed {
             w,
             self.signal_count,
         )
-    }
-
-    /// Columns of `x₀` in use (as [`columns`] counts them for a layout the mechanism fits).
-    pub fn columns(&self) -> usize {
-        self.w
     }
 }

@@ -232,12 +232,11 @@ pub trait Layout {
     /// Number of DOFs: the integrator touches only these (the others stay 0).
     const N: usize;
     const SHAPES: &'static [Shape];
-    /// Columns of the composed step's start vector `x₀` for a mechanism of this layout
-    /// ([`crate::composed::columns`]); 0: known only at run time (the generic loop). A
-    /// constant lets the composed step's loops over the columns be unrolled whole.
-    const COLUMNS: usize = crate::composed::columns(Self::N, Self::SHAPES);
-    /// Road inputs and external forces the elements read ([`crate::composed::inputs`]).
-    const INPUTS: (usize, usize) = crate::composed::inputs(Self::SHAPES);
+    /// DOFs, road inputs and external forces of a mechanism of this layout
+    /// ([`crate::composed::sizes`]); `None`: known only at run time (the generic loop).
+    /// Constants let the composed step's loops over the columns of `x₀` unroll whole.
+    const SIZES: Option<(usize, usize, usize)> =
+        Some(crate::composed::sizes(Self::N, Self::SHAPES));
     /// The element loop: forces on the DOFs `gen`, powers `[road, external, dissipated]`
     /// and what `REC` asks for (see [`rec`]) of the state of every element.
     ///
@@ -317,7 +316,7 @@ impl Layout for Generic {
     const ID: LayoutId = LayoutId::Generic;
     const N: usize = NMAX;
     const SHAPES: &'static [Shape] = &[];
-    const COLUMNS: usize = 0;
+    const SIZES: Option<(usize, usize, usize)> = None;
     #[inline(always)]
     fn forces<const REC: u8, const FRICTION: bool>(
         m: &Mech,

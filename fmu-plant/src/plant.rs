@@ -1,7 +1,7 @@
 //! The runtime shared by every vehicle FMU: a [`Mech`], its named corners and measuring
 //! points, the held inputs, the integrated state and the port-contract outputs.
 
-use crate::composed::{steps_before_composing, Composed, MAX_COMPOSED_SUBSTEPS, SIG};
+use crate::composed::{columns, steps_before_composing, Composed, MAX_COMPOSED_SUBSTEPS, SIG};
 use crate::mech::{
     dof_mask, rec, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX,
     NMAX, NY,
@@ -507,14 +507,11 @@ impl Plant {
         // The sizes as constants of the layout where it has them, so that every loop over
         // the columns below is unrolled (the same operations in the same order: the same
         // numbers); they are the mechanism's own (a test checks every plant).
-        let (w, sizes) = if L::COLUMNS > 0 {
-            (L::COLUMNS, (L::N, L::INPUTS.0, L::INPUTS.1))
-        } else {
-            (c.columns(), c.sizes())
-        };
-        if w != c.columns() || sizes != c.sizes() {
+        let sizes = L::SIZES.unwrap_or(c.sizes());
+        if sizes != c.sizes() {
             return false;
         }
+        let w = columns(sizes);
         let (z, dz, u) = (&self.inp.z_road, &self.inp.dz_road, &self.inp.u);
         let x0 = c.start_vector(&self.y, z, dz, u, sizes);
         if !c.stays_in_contact(&x0, w) {

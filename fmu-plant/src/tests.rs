@@ -1345,10 +1345,11 @@ fn composed_step_is_the_same_with_and_without_avx() {
     check::<Seat>(|m| &mut m.plant);
 }
 
-/// A layout's sizes (DOFs, inputs, columns) are its mechanism's: where they differed, the composed step would
-/// refuse every step (and the plant would sub-step, slower, with the same numbers).
+/// A layout's sizes (DOFs, road inputs, forces) are its mechanism's: where they differed,
+/// the composed step would refuse every step (and the plant would sub-step, slower, with
+/// the same numbers).
 #[test]
-fn every_layout_counts_the_columns_of_its_composition() {
+fn every_layout_has_the_sizes_of_its_composition() {
     use crate::mech::Layout;
     fn check<L: Layout, M: Model>(plant: fn(&mut M) -> &mut Plant) {
         let mut m = M::default();
@@ -1360,8 +1361,7 @@ fn every_layout_counts_the_columns_of_its_composition() {
         let p = plant(&mut m);
         let built = p.composed.as_ref().expect("a composition");
         let id = M::MODEL_IDENTIFIER;
-        assert_eq!(built.columns(), L::COLUMNS, "{id}");
-        assert_eq!(built.sizes(), (L::N, L::INPUTS.0, L::INPUTS.1), "{id}");
+        assert_eq!(Some(built.sizes()), L::SIZES, "{id}");
         assert!(p.composed_steps > 0, "{}", M::MODEL_IDENTIFIER);
     }
     check::<QuarterCarLayout, QuarterCar>(|m| &mut m.plant);
