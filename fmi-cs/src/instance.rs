@@ -690,6 +690,34 @@ fn check_finite<M: Model>(model: &M, all: bool) -> Result<(), String> {
     model.check_finite()
 }
 
+/// Whether every value is finite, without a branch per value and in vector lanes: `x·0`
+/// is 0 for a finite `x` and NaN for an infinite or NaN one, so the lanes' sums stay 0
+/// exactly when all are finite (a product with 0 cannot overflow, and a sum of zeros is
+/// 0). `is_finite` is an integer test per value that the baseline x86-64 (SSE2, no 64-bit
+/// vector compare) does one value at a time: ~5 instructions a value, 100 of a
+/// QuarterCar's 18 outputs at every step. Below 8 values (a damper's or controller's
+/// outputs) the plain test per value, which measured 4–8 instructions fewer there. Public
+/// for the models' own [`crate::Model::check_finite`] of their hidden state, which runs
+/// beside it.
+#[inline(always)]
+pub fn all_finite(values: &[f64]) -> bool {
+    if values.len() < 8 {
+        return values.iter().fold(true, |ok, x| ok & x.is_finite());
+    }
+    let mut lanes = [0.0f64; 4];
+    let chunks = values.chunks_exact(4);
+    let rest = chunks.remainder();
+    for chunk in chunks {
+        for (lane, &x) in lanes.iter_mut().zip(chunk) {
+            *lane += x * 0.0;
+        }
+    }
+    for (lane, &x) in lanes.iter_mut().zip(rest) {
+        *lane += x * 0.0;
+    }
+    (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) == 0.0
+}
+
 /// Real outputs in the table (the length of `Instance::real_outputs`).
 fn real_output_count<M: Model>() -> usize {
     M::VARIABLES
@@ -837,10 +865,7 @@ impl<M: Model> Slave for Instance<M> {
         for (get, value) in self.real_outputs.iter().zip(self.output_values.iter_mut()) {
             *value = get(model);
         }
-        let outputs_finite = self
-            .output_values
-            .iter()
-            .fold(true, |ok, x| ok & x.is_finite());
+        let outputs_finite = all_finite(&self.output_values);
         if outputs_finite && model.check_finite().is_ok() {
             self.outputs_cached = true;
             return Ok(());
@@ -1035,5 +1060,38 @@ impl<M: Model> Slave for Instance<M> {
         let core: Core<M> = state::deserialize(&self.guid, bytes)?;
         self.check_restored(&core)?;
         state::store(target, &core)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::all_finite;
+
+    /// The guard's test finds one non-finite value in any position of any length (the
+    /// lanes and the remainder), and passes every finite one, signed zeros, subnormals
+    /// and the largest included.
+    #[test]
+    fn all_finite_finds_any_non_finite_value() {
+        let finite = [
+            0.0,
+            -0.0,
+            1.0,
+            -3.5e300,
+            f64::MAX,
+            -f64::MAX,
+            5e-324,
+            f64::MIN_POSITIVE,
+        ];
+        for len in 0..=21 {
+            let values: Vec<f64> = (0..len).map(|i| finite[i % finite.len()]).collect();
+            assert!(all_finite(&values), "{values:?}");
+            for bad in [f64::NAN, f64::INFINITY, f64::NEG_INFINITY, -f64::NAN] {
+                for at in 0..len {
+                    let mut v = values.clone();
+                    v[at] = bad;
+                    assert!(!all_finite(&v), "{v:?}");
+                }
+            }
+        }
     }
 }

@@ -28,7 +28,7 @@ pub mod resource;
 mod state;
 pub mod types;
 
-pub use instance::State;
+pub use instance::{all_finite, State};
 
 /// The FMU-state encoding, for the conformance suite (crate `fmi-cs-testing`), which forges
 /// states with valid checksums to check that restored states are validated like parameters.

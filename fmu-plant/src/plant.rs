@@ -722,8 +722,8 @@ impl Plant {
 
     /// The integrated state must stay finite (the layer checks the outputs).
     pub fn check_finite(&self) -> Result<(), String> {
-        // one pass without a branch per value (this runs after every step)
-        if self.y.iter().fold(true, |ok, x| ok & x.is_finite()) {
+        // one pass in vector lanes (this runs after every step)
+        if fmi_cs::all_finite(&self.y) {
             return Ok(());
         }
         match self.y.iter().position(|x| !x.is_finite()) {
