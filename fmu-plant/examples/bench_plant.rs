@@ -14,6 +14,9 @@
 //!   function marked `#[target_feature(enable = "avx")]` alone measured slower than the
 //!   baseline one, nalgebra's loops not being compiled for it.
 //!
+//! - the model's step alone: `Model::do_step` called from Rust with the same inputs set
+//!   through the variable table, no FMI call, no output read, no guard (the figure less
+//!   this is the cost of the exchange itself);
 //! - the same figure late in a run: an instance started at t = 1 h (`fmi2SetupExperiment`),
 //!   where the metrics' sample intervals, differences of times near 3600 s, carry ~1e-12 s
 //!   of rounding (the Wk filters once recomputed their coefficients for it: 5–9× the cost).
@@ -104,13 +107,46 @@ fn row<M: Model, const N: usize>(lib: &Library, mech: &Mech, substeps: usize) {
     ex_late.t = LATE;
     let (late_figure, late_bound) =
         cost_beside_bound(|| ex_late.step(), || dense.step(), 20_000, 5);
+    let (alone, alone_bound) = model_step_alone::<M, N>(&mut dense);
     println!(
-        "| {:<10} | {:>2} | {ni:>2} in, {no:>2} out | {substeps:>2} | {figure:>7.0} | {bound:>7.0} | {:>5.2} | {late_figure:>7.0} | {:>5.2} |",
+        "| {:<10} | {:>2} | {ni:>2} in, {no:>2} out | {substeps:>2} | {figure:>7.0} | {bound:>7.0} | {:>5.2} | {late_figure:>7.0} | {:>5.2} | {alone:>5.0} ({:.2}) |",
         M::MODEL_IDENTIFIER,
         N,
         figure / bound,
-        late_figure / late_bound
+        late_figure / late_bound,
+        alone / alone_bound
     );
+}
+
+/// The model's own step, without the FMI layer: the same inputs set through the variable
+/// table's setters and `Model::do_step` called from Rust (the crate compiled into this
+/// bench), no output read, no guard, beside the same bound. The figure less this is what
+/// the exchange through the C ABI costs: the calls, the finiteness guard of every output,
+/// and the copies of the values in and out.
+fn model_step_alone<M: Model, const N: usize>(dense: &mut DenseRk4<N>) -> (f64, f64) {
+    use fmi_cs::model_description::Access;
+    let mut model = M::fresh();
+    model.initialize(0.0).expect("default parameters");
+    let setters: Vec<fn(&mut M, f64)> = real_inputs::<M>()
+        .iter()
+        .filter_map(|&r| match M::VARIABLES[r as usize].access {
+            Access::Real(_, Some(set)) => Some(set),
+            _ => None,
+        })
+        .collect();
+    let mut t = 0.0;
+    cost_beside_bound(
+        || {
+            for (k, set) in setters.iter().enumerate() {
+                set(&mut model, input(k, t));
+            }
+            model.do_step(t, H).expect("a step");
+            t += H;
+        },
+        || dense.step(),
+        20_000,
+        5,
+    )
 }
 
 fn main() {
@@ -140,8 +176,8 @@ fn step_costs(lib: &Library) {
         "(composed step with AVX: {})\n",
         std::arch::is_x86_feature_detected!("avx")
     );
-    println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio | ns per step from t = 1 h | ratio |");
-    println!("|---|---|---|---|---|---|---|---|---|");
+    println!("| FMU | states | C-ABI exchange | RK4 sub-steps | ns per 1 ms step | dense linear RK4 bound [ns] | ratio | ns per step from t = 1 h | ratio | model step alone, no FMI layer [ns] (ratio) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
     let subs = |p: &fmu_plant::plant::Plant| p.substeps(H);
     let m = QuarterCar::default();
     row::<QuarterCar, 4>(lib, &m.plant.mech, subs(&m.plant));
