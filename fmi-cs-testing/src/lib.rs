@@ -1370,6 +1370,103 @@ pub fn load_unload_cycles<M: Model>(path: &Path, fixture: &Fixture, cycles: usiz
     }
 }
 
+/// Every Real output declared at a place in the model ([`model_description::Var::place`],
+/// which the FMI layer reads at its offset instead of calling the getter) is a field of
+/// the struct: at the same offset in two instances (the default and a fresh one, and
+/// after `steps` steps), inside the struct, and what the getter returns. And through the
+/// C ABI of `lib`, with the inputs from `input(k, t)` set before each of `steps` steps of
+/// `h`, every Real output reads bit for bit what the same model driven in plain Rust
+/// reads (the offsets in use), after every step and after a restored state.
+pub fn outputs_read_at_their_places<M: Model + Clone>(
+    lib: &Library,
+    input: fn(usize, f64) -> f64,
+    h: f64,
+    steps: usize,
+) {
+    use model_description::Access;
+    let (ins, outs) = (real_inputs::<M>(), real_outputs::<M>());
+    let getter = |r: u32| match M::VARIABLES[r as usize].access {
+        Access::Real(get, _) => get,
+        _ => unreachable!("a Real output"),
+    };
+    let offsets = |m: &M| -> Vec<Option<usize>> {
+        outs.iter()
+            .map(|&r| {
+                M::VARIABLES[r as usize].place.map(|place| {
+                    let offset = place(m) as *const f64 as usize - m as *const M as usize;
+                    assert!(
+                        offset + std::mem::size_of::<f64>() <= std::mem::size_of::<M>(),
+                        "{}: the place of '{}' is outside the struct",
+                        M::MODEL_IDENTIFIER,
+                        M::VARIABLES[r as usize].name
+                    );
+                    assert_eq!(
+                        place(m).to_bits(),
+                        getter(r)(m).to_bits(),
+                        "{}: '{}' at its place and by its getter",
+                        M::MODEL_IDENTIFIER,
+                        M::VARIABLES[r as usize].name
+                    );
+                    offset
+                })
+            })
+            .collect()
+    };
+    let fresh = M::fresh();
+    let mut m = M::default();
+    m.initialize(0.0).expect("default parameters");
+    let declared = offsets(&m);
+    assert_eq!(offsets(&fresh), declared, "{}", M::MODEL_IDENTIFIER);
+    assert!(
+        declared.iter().any(Option::is_some),
+        "{}: no output declares its place",
+        M::MODEL_IDENTIFIER
+    );
+    let inst = Instance::new(lib, &model_description::guid::<M>());
+    inst.initialize();
+    let read = |m: &M| -> Vec<u64> { outs.iter().map(|&r| getter(r)(m).to_bits()).collect() };
+    let bits = || -> Vec<u64> {
+        let (status, y) = inst.get_reals(&outs);
+        assert_eq!(status, fmi2OK, "{}", inst.log.texts());
+        y.iter().map(|x| x.to_bits()).collect()
+    };
+    let mut saved = None;
+    for k in 0..steps {
+        let t = k as f64 * h;
+        let x: Vec<f64> = (0..ins.len()).map(|i| input(i, t)).collect();
+        assert_eq!(inst.set_reals(&ins, &x), fmi2OK, "{}", inst.log.texts());
+        for (&r, &x) in ins.iter().zip(&x) {
+            if let Access::Real(_, Some(set)) = M::VARIABLES[r as usize].access {
+                set(&mut m, x);
+            }
+        }
+        assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
+        m.do_step(t, h).expect("a step");
+        assert_eq!(bits(), read(&m), "{}: after step {k}", M::MODEL_IDENTIFIER);
+        if k == steps / 2 {
+            saved = Some((inst.get_state(), m.clone(), t + h));
+        }
+    }
+    assert_eq!(offsets(&m), declared, "{}", M::MODEL_IDENTIFIER);
+    let (state, mut then, t) = saved.expect("a saved state");
+    assert_eq!(inst.set_state(state), fmi2OK, "{}", inst.log.texts());
+    assert_eq!(
+        bits(),
+        read(&then),
+        "{}: the restored state",
+        M::MODEL_IDENTIFIER
+    );
+    assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
+    then.do_step(t, h).expect("a step");
+    assert_eq!(
+        bits(),
+        read(&then),
+        "{}: a step after it",
+        M::MODEL_IDENTIFIER
+    );
+    inst.free_state(state);
+}
+
 /// Mean wall-clock cost [ns] of one `fmi2DoStep(h)` followed by one `fmi2GetReal` of
 /// `outputs`, through the C ABI, best of three rounds of `steps` (the machine may be shared).
 pub fn c_abi_step_cost(inst: &Instance, outputs: &[u32], h: f64, steps: usize) -> f64 {

@@ -204,6 +204,36 @@ pub struct VariableInfo {
 /// How a Real variable is read from the model.
 type RealGetter<M> = fn(&M) -> f64;
 
+/// [`Instance::output_offsets`] of an output read through its getter.
+const COMPUTED: usize = usize::MAX;
+
+/// The byte offset within `model` of the field `place` projects to, if it lies wholly
+/// inside the struct and is aligned for an `f64` (a projection through a pointer, to the
+/// heap, does not: that output is read through its getter). A type's fields lie at the
+/// same offsets in every value of it, so one model gives the offsets of all.
+fn field_offset<M>(model: &M, place: fn(&M) -> &f64) -> Option<usize> {
+    let base = model as *const M as usize;
+    let at = place(model) as *const f64 as usize;
+    let offset = at.checked_sub(base)?;
+    let inside = offset
+        .checked_add(std::mem::size_of::<f64>())
+        .is_some_and(|end| end <= std::mem::size_of::<M>());
+    (inside && offset % std::mem::align_of::<f64>() == 0).then_some(offset)
+}
+
+/// The offsets of the Real outputs ([`Instance::output_offsets`]) for `model`.
+fn output_offsets<M: Model>(model: &M) -> Box<[usize]> {
+    M::VARIABLES
+        .iter()
+        .filter(|v| v.causality == Causality::Output && matches!(v.access, Access::Real(..)))
+        .map(|v| {
+            v.place
+                .and_then(|place| field_offset(model, place))
+                .unwrap_or(COMPUTED)
+        })
+        .collect()
+}
+
 /// A Real input as `fmi2SetReal` needs it every communication step: its setter and the
 /// range a value must lie in to be let in without a word. The range is closed and finite
 /// (an absent bound is ±`f64::MAX`), so one pair of comparisons also refuses NaN and ±inf;
@@ -249,6 +279,10 @@ pub struct Instance<M: Model> {
     /// The getter of every Real output, gathered once: the guard after each step reads
     /// them without walking the whole variable table.
     real_outputs: Vec<RealGetter<M>>,
+    /// Per Real output (the same order): the byte offset of its field in the model where
+    /// its variable declares one ([`model_description::Var::place`]), read directly by
+    /// the guard; [`COMPUTED`] for one read through its getter.
+    output_offsets: Box<[usize]>,
     /// What those getters returned after the last step, in the same order, while
     /// `outputs_cached`: the guard reads every output anyway, and `fmi2GetReal` of the
     /// outputs (the other call of every communication step) then copies these instead of
@@ -349,7 +383,7 @@ fn stop_tolerance(start: f64, stop: f64, h: f64) -> f64 {
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger, guid: String) -> Self {
-        Instance {
+        let mut instance = Instance {
             logger,
             guid,
             core: Core::new(),
@@ -362,6 +396,7 @@ impl<M: Model> Instance<M> {
                     _ => None,
                 })
                 .collect(),
+            output_offsets: Box::new([]),
             output_values: vec![0.0; real_output_count::<M>()].into_boxed_slice(),
             output_slot: {
                 let mut next = 0;
@@ -385,7 +420,9 @@ impl<M: Model> Instance<M> {
                 })
                 .collect(),
             real_inputs: M::VARIABLES.iter().map(RealInput::of).collect(),
-        }
+        };
+        instance.output_offsets = output_offsets(&instance.core.model);
+        instance
     }
 
     fn variable(
@@ -862,8 +899,17 @@ impl<M: Model> Slave for Instance<M> {
         // calls alone (a call clobbers every register the test would keep), then the test
         // over the stored values without a call in the loop.
         let model = &self.core.model;
-        for (get, value) in self.real_outputs.iter().zip(self.output_values.iter_mut()) {
-            *value = get(model);
+        let base = (model as *const M).cast::<u8>();
+        let reads = self.real_outputs.iter().zip(self.output_offsets.iter());
+        for ((get, &offset), value) in reads.zip(self.output_values.iter_mut()) {
+            *value = if offset != COMPUTED {
+                // SAFETY: `offset` is that of an aligned f64 field inside `M`
+                // (`field_offset`), the one the output's variable declares as its place,
+                // in this live, borrowed model.
+                unsafe { base.add(offset).cast::<f64>().read() }
+            } else {
+                get(model)
+            };
         }
         let outputs_finite = all_finite(&self.output_values);
         if outputs_finite && model.check_finite().is_ok() {

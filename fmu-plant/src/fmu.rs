@@ -14,6 +14,15 @@ macro_rules! par {
     };
 }
 
+/// A Real output that is a field of the model: its getter and its place
+/// ([`Var::at`], read by the FMI layer without a call) from the one path, so that the two
+/// cannot differ.
+macro_rules! field_output {
+    ($name:expr, $unit:expr, $desc:expr, $($path:tt)+) => {
+        Var::output($name, $unit, $desc, |m: &Self| m.$($path)+).at(|m: &Self| &m.$($path)+)
+    };
+}
+
 /// The paragraph every plant's notes end with: what the online metrics follow.
 macro_rules! metrics_note {
     () => {
@@ -55,26 +64,26 @@ macro_rules! plant_table {
                     Var::input(concat!($cn, ".f_damper"), "N", "Controllable damper force ON THE BODY, positive up (opposite on the wheel); from a Damper FMU",
                         |m: &Self| m.plant.inp.u[$ui], |m: &mut Self, x| m.plant.inp.u[$ui] = x).min(-1e7).max(1e7),
                 )?
-                Var::output(concat!($cn, ".deflection"), "m", "z_body_corner - z_wheel from static equilibrium (positive = extension)", |m: &Self| m.plant.out[$ci].deflection),
-                Var::output(concat!($cn, ".v_rel"), "m/s", "Rate of deflection", |m: &Self| m.plant.out[$ci].v_rel),
-                Var::output(concat!($cn, ".v_body"), "m/s", "Vertical velocity of the body at this corner", |m: &Self| m.plant.out[$ci].v_body),
-                Var::output(concat!($cn, ".a_body"), "m/s2", "Vertical acceleration of the body at this corner", |m: &Self| m.plant.out[$ci].a_body),
-                Var::output(concat!($cn, ".v_wheel"), "m/s", "Vertical velocity of the wheel (seat: of the floor)", |m: &Self| m.plant.out[$ci].v_wheel),
-                Var::output(concat!($cn, ".a_wheel"), "m/s2", "Vertical acceleration of the wheel (seat: floor, 0 as its rate is held)", |m: &Self| m.plant.out[$ci].a_wheel),
-                Var::output(concat!($cn, ".f_spring"), "N", "Dynamic suspension spring force on the body, -k_s*deflection (static part: f_spring_static)", |m: &Self| m.plant.out[$ci].f_spring),
-                Var::output(concat!($cn, ".f_susp"), "N", "Total dynamic suspension force on the body (spring + passive damper + friction + f_damper)", |m: &Self| m.plant.out[$ci].f_susp),
-                Var::output(concat!($cn, ".f_tyre_dyn"), "N", "Tyre force - static tyre load (positive = more load on the road; seat: on the floor)", |m: &Self| m.plant.out[$ci].f_tyre_dyn),
+                field_output!(concat!($cn, ".deflection"), "m", "z_body_corner - z_wheel from static equilibrium (positive = extension)", plant.out[$ci].deflection),
+                field_output!(concat!($cn, ".v_rel"), "m/s", "Rate of deflection", plant.out[$ci].v_rel),
+                field_output!(concat!($cn, ".v_body"), "m/s", "Vertical velocity of the body at this corner", plant.out[$ci].v_body),
+                field_output!(concat!($cn, ".a_body"), "m/s2", "Vertical acceleration of the body at this corner", plant.out[$ci].a_body),
+                field_output!(concat!($cn, ".v_wheel"), "m/s", "Vertical velocity of the wheel (seat: of the floor)", plant.out[$ci].v_wheel),
+                field_output!(concat!($cn, ".a_wheel"), "m/s2", "Vertical acceleration of the wheel (seat: floor, 0 as its rate is held)", plant.out[$ci].a_wheel),
+                field_output!(concat!($cn, ".f_spring"), "N", "Dynamic suspension spring force on the body, -k_s*deflection (static part: f_spring_static)", plant.out[$ci].f_spring),
+                field_output!(concat!($cn, ".f_susp"), "N", "Total dynamic suspension force on the body (spring + passive damper + friction + f_damper)", plant.out[$ci].f_susp),
+                field_output!(concat!($cn, ".f_tyre_dyn"), "N", "Tyre force - static tyre load (positive = more load on the road; seat: on the floor)", plant.out[$ci].f_tyre_dyn),
                 Var::boolean_output(concat!($cn, ".lift_off"), "The tyre has left the road (carries no load)", |m: &Self| m.plant.out[$ci].lifted),
                 Var::calculated_parameter(concat!($cn, ".static_load"), "N", "Static tyre load (seat: static floor load), from the static equilibrium", |m: &Self| m.plant.out[$ci].static_load),
                 Var::calculated_parameter(concat!($cn, ".f_spring_static"), "N", "Static suspension spring force on the body", |m: &Self| m.plant.out[$ci].f_spring_static),
             )*
             $(
-                Var::output(concat!($tn, ".f_tyre_rms"), "N", "Running RMS of f_tyre_dyn since metrics_start", |m: &Self| m.plant.metric_out.tyre_rms[$ti]),
+                field_output!(concat!($tn, ".f_tyre_rms"), "N", "Running RMS of f_tyre_dyn since metrics_start", plant.metric_out.tyre_rms[$ti]),
                 Var::output(concat!($tn, ".f_tyre_max"), "N", "Maximum |f_tyre_dyn| since metrics_start", |m: &Self| m.plant.tyre_metrics[$ti].max_abs()),
-                Var::output(concat!($tn, ".damage"), "", "Road-damage measure (dimensionless): mean of ((static + dynamic tyre force)/static load)^4 since metrics_start (fourth-power law; 1 = static load only)", |m: &Self| m.plant.metric_out.damage[$ti]),
+                field_output!(concat!($tn, ".damage"), "", "Road-damage measure (dimensionless): mean of ((static + dynamic tyre force)/static load)^4 since metrics_start (fourth-power law; 1 = static load only)", plant.metric_out.damage[$ti]),
             )*
             $(
-                Var::output(concat!($pn, ".aw"), "m/s2", "Running ISO 2631-1 Wk-weighted RMS vertical acceleration at this measuring point since metrics_start", |m: &Self| m.plant.metric_out.aw[$pi]),
+                field_output!(concat!($pn, ".aw"), "m/s2", "Running ISO 2631-1 Wk-weighted RMS vertical acceleration at this measuring point since metrics_start", plant.metric_out.aw[$pi]),
             )*
             $(
                 Var::calculated_parameter($mn, "Hz", "Undamped natural frequency of the linear model (mass and stiffness matrices, passive dampers ignored), in ascending order", |m: &Self| m.plant.f_nat[$mi]),
@@ -85,10 +94,10 @@ macro_rules! plant_table {
             Var::parameter("v_eps", "m/s", "Velocity scale of the smoothed suspension friction F_r*tanh(v_rel/v_eps)", |m: &Self| m.plant.v_eps, |m: &mut Self, x| m.plant.v_eps = x).min(1e-6).max(10.0),
             Var::parameter("metrics_start", "s", "Time from which the running RMS/max/damage metrics average", |m: &Self| m.plant.metrics_start, |m: &mut Self, x| m.plant.metrics_start = x),
             Var::integer_output("lift_off_count", "Number of tyre lift-off events (contact -> airborne, detected per RK4 sub-step) since the start", |m: &Self| m.plant.lift_off_count),
-            Var::output("energy.stored", "J", "Kinetic + elastic energy of the motion about static equilibrium", |m: &Self| m.plant.energy_stored),
-            Var::output("energy.road_work", "J", "Work done on the vehicle by the road (floor) motion since the start", |m: &Self| m.plant.road_work()),
-            Var::output("energy.damper_work", "J", "Work done by the f_damper inputs since the start (negative = dissipated)", |m: &Self| m.plant.damper_work()),
-            Var::output("energy.dissipated", "J", "Energy dissipated by the passive dampers and friction since the start", |m: &Self| m.plant.dissipated()),
+            field_output!("energy.stored", "J", "Kinetic + elastic energy of the motion about static equilibrium", plant.energy_stored),
+            field_output!("energy.road_work", "J", "Work done on the vehicle by the road (floor) motion since the start", plant.y[crate::plant::ROAD_WORK]),
+            field_output!("energy.damper_work", "J", "Work done by the f_damper inputs since the start (negative = dissipated)", plant.y[crate::plant::DAMPER_WORK]),
+            field_output!("energy.dissipated", "J", "Energy dissipated by the passive dampers and friction since the start", plant.y[crate::plant::DISSIPATED]),
         ]
     };
 }
@@ -209,7 +218,7 @@ impl Describe for QuarterCar {
         points [("body", 0)]
         modes [("f_n1", 0), ("f_n2", 1)]
         extra [
-            Var::output("body.a", "m/s2", "Body (sprung mass) vertical acceleration", |m: &Self| m.plant.acc[0]),
+            field_output!("body.a", "m/s2", "Body (sprung mass) vertical acceleration", plant.acc[0]),
         ]
     };
 }
@@ -242,8 +251,8 @@ impl Describe for HalfCar {
         points [("cg", 0), ("front", 1), ("rear", 2)]
         modes [("f_n1", 0), ("f_n2", 1), ("f_n3", 2), ("f_n4", 3)]
         extra [
-            Var::output("cg.a", "m/s2", "Heave acceleration at the CG", |m: &Self| m.plant.acc[0]),
-            Var::output("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", |m: &Self| m.plant.qdd[1]),
+            field_output!("cg.a", "m/s2", "Heave acceleration at the CG", plant.acc[0]),
+            field_output!("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", plant.qdd[1]),
         ]
     };
 }
@@ -282,8 +291,8 @@ impl Describe for Motorcycle {
         points [("cg", 0), ("front", 1), ("rear", 2)]
         modes [("f_n1", 0), ("f_n2", 1), ("f_n3", 2), ("f_n4", 3)]
         extra [
-            Var::output("cg.a", "m/s2", "Heave acceleration at the CG (the rider's comfort measuring point)", |m: &Self| m.plant.acc[0]),
-            Var::output("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", |m: &Self| m.plant.qdd[1]),
+            field_output!("cg.a", "m/s2", "Heave acceleration at the CG (the rider's comfort measuring point)", plant.acc[0]),
+            field_output!("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", plant.qdd[1]),
         ]
     };
 }
@@ -321,9 +330,9 @@ impl Describe for FullCar {
         points [("cg", 0)]
         modes [("f_n1", 0), ("f_n2", 1), ("f_n3", 2), ("f_n4", 3), ("f_n5", 4), ("f_n6", 5), ("f_n7", 6)]
         extra [
-            Var::output("cg.a", "m/s2", "Heave acceleration at the CG", |m: &Self| m.plant.acc[0]),
-            Var::output("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", |m: &Self| m.plant.qdd[1]),
-            Var::output("cg.a_roll", "rad/s2", "Roll acceleration (positive left side up)", |m: &Self| m.plant.qdd[2]),
+            field_output!("cg.a", "m/s2", "Heave acceleration at the CG", plant.acc[0]),
+            field_output!("cg.a_pitch", "rad/s2", "Pitch acceleration (positive nose up)", plant.qdd[1]),
+            field_output!("cg.a_roll", "rad/s2", "Roll acceleration (positive left side up)", plant.qdd[2]),
         ]
     };
 }
@@ -384,10 +393,10 @@ impl Describe for HalfTruck {
         points [("tractor", 0), ("semitrailer", 1)]
         modes [("f_n1", 0), ("f_n2", 1), ("f_n3", 2), ("f_n4", 3), ("f_n5", 4), ("f_n6", 5), ("f_n7", 6)]
         extra [
-            Var::output("tractor.a", "m/s2", "Tractor chassis heave acceleration at its CG", |m: &Self| m.plant.acc[0]),
-            Var::output("tractor.a_pitch", "rad/s2", "Tractor chassis pitch acceleration (nose up)", |m: &Self| m.plant.qdd[1]),
-            Var::output("semitrailer.a", "m/s2", "Trailer chassis heave acceleration at its CG", |m: &Self| m.plant.acc[1]),
-            Var::output("semitrailer.a_pitch", "rad/s2", "Trailer chassis pitch acceleration (nose up)", |m: &Self| m.plant.qdd[3]),
+            field_output!("tractor.a", "m/s2", "Tractor chassis heave acceleration at its CG", plant.acc[0]),
+            field_output!("tractor.a_pitch", "rad/s2", "Tractor chassis pitch acceleration (nose up)", plant.qdd[1]),
+            field_output!("semitrailer.a", "m/s2", "Trailer chassis heave acceleration at its CG", plant.acc[1]),
+            field_output!("semitrailer.a_pitch", "rad/s2", "Trailer chassis pitch acceleration (nose up)", plant.qdd[3]),
             Var::calculated_parameter("fifth_wheel.static_load", "N", "Static load the trailer puts on the fifth wheel", |m: &Self| m.plant.mech.elems[TRUCK_ARTICULATION].preload),
             Var::calculated_parameter("drive.c_bound_benchmark", "N.s/m", "Benchmark passive bound damping of the drive axle: damping ratio 0.15 of its critical damping 2*sqrt(k_s*m_corner)", |m: &Self| truck_bench(m, 1, 0.15)),
             Var::calculated_parameter("drive.c_rebound_benchmark", "N.s/m", "Benchmark passive rebound damping of the drive axle: damping ratio 0.35", |m: &Self| truck_bench(m, 1, 0.35)),
@@ -430,8 +439,8 @@ impl Describe for Seat {
         points [("upper", 0), ("lower", 1)]
         modes [("f_n1", 0), ("f_n2", 1), ("f_n3", 2)]
         extra [
-            Var::output("upper.a", "m/s2", "Upper body mass acceleration", |m: &Self| m.plant.acc[0]),
-            Var::output("lower.a", "m/s2", "Lower body mass acceleration", |m: &Self| m.plant.acc[1]),
+            field_output!("upper.a", "m/s2", "Upper body mass acceleration", plant.acc[0]),
+            field_output!("lower.a", "m/s2", "Lower body mass acceleration", plant.acc[1]),
         ]
     };
 }

@@ -17,6 +17,11 @@ pub const CMAX: usize = 4;
 /// Maximum number of measuring points for accelerations (motorcycle/half car: cg, front,
 /// rear; seat: seat, upper, lower).
 pub const PMAX: usize = 3;
+/// Where in the integrator state the three energy integrals are: the work of the road, of
+/// the external damper forces, and the passive dissipation.
+pub const ROAD_WORK: usize = 2 * NMAX;
+pub const DAMPER_WORK: usize = 2 * NMAX + 1;
+pub const DISSIPATED: usize = 2 * NMAX + 2;
 
 /// Most RK4 sub-steps one communication step may take: the bound on the work of a
 /// `fmi2DoStep` (about 0.2 ms to 1 ms of CPU time at this count).
@@ -737,15 +742,15 @@ impl Plant {
 
     /// Work done on the vehicle by the road (or floor) since the start [J].
     pub fn road_work(&self) -> f64 {
-        self.y[2 * NMAX]
+        self.y[ROAD_WORK]
     }
     /// Work done by the external damper forces [J] (negative when they dissipate).
     pub fn damper_work(&self) -> f64 {
-        self.y[2 * NMAX + 1]
+        self.y[DAMPER_WORK]
     }
     /// Energy dissipated by the passive dampers and friction [J].
     pub fn dissipated(&self) -> f64 {
-        self.y[2 * NMAX + 2]
+        self.y[DISSIPATED]
     }
 }
 

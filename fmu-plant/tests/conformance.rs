@@ -1,6 +1,7 @@
 //! The FMI conformance suite of `fmi-cs`, run on every plant model through the real C ABI
 //! of the built library.
 
+use fmi_cs_testing::outputs_read_at_their_places;
 use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
 use fmu_plant::{FullCar, HalfCar, HalfTruck, Motorcycle, QuarterCar, Seat};
 
@@ -76,4 +77,26 @@ fn plant_survives_load_unload_cycles() {
         &fixture("drive.F_r", "drive"),
         200,
     );
+}
+
+/// The outputs the FMI layer reads at their fields' offsets ([`fmi_cs::Var::at`]): the
+/// places are fields, and through the C ABI every output is the Rust model's, bit for bit,
+/// over 400 steps with moving inputs (composed and, for the friction-free defaults after 3
+/// steps, by the composition) and after a restored state.
+#[test]
+fn outputs_are_read_at_their_places() {
+    fn input(k: usize, t: f64) -> f64 {
+        match k % 3 {
+            0 => bump(t + 0.01 * k as f64),
+            1 => bump_rate(t + 0.01 * k as f64),
+            _ => push(t),
+        }
+    }
+    let lib = lib();
+    outputs_read_at_their_places::<QuarterCar>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<HalfCar>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<Motorcycle>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<FullCar>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<HalfTruck>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<Seat>(&lib, input, 1e-3, 400);
 }

@@ -183,6 +183,14 @@ pub struct Var<M> {
     /// For an Integer parameter that picks one of a few named choices: the choices.
     pub selector: Option<&'static Selector>,
     pub access: Access<M>,
+    /// For a Real variable whose value is a field of the model struct: that field, as a
+    /// projection (`|m| &m.a.b[2].c`, a plain path of fields and constant indices, no
+    /// branch, no enum, nothing behind a pointer), which the FMI layer turns into an
+    /// offset once per instance and then reads without calling the getter. The guard of
+    /// every step reads every output: a getter call each was 40 of a QuarterCar's ~440 ns
+    /// per exchange, 110 of a HalfTruck's ~1 000 (measured by leaving the calls out).
+    /// `None`: read through the getter (a computed value).
+    pub place: Option<fn(&M) -> &f64>,
 }
 
 impl<M> Var<M> {
@@ -205,6 +213,7 @@ impl<M> Var<M> {
             depends_on: &[],
             selector: None,
             access,
+            place: None,
         }
     }
 
@@ -384,6 +393,13 @@ impl<M> Var<M> {
     /// A Real output or input that changes only at communication points.
     pub const fn discrete(mut self) -> Self {
         self.variability = Variability::Discrete;
+        self
+    }
+
+    /// Where the value lives in the model ([`Var::place`]); the getter must read exactly
+    /// that field.
+    pub const fn at(mut self, place: fn(&M) -> &f64) -> Self {
+        self.place = Some(place);
         self
     }
 
