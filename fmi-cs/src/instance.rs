@@ -270,6 +270,11 @@ impl<M> RealInput<M> {
     }
 }
 
+/// Cache-line aligned: the instance (and the model inside it) then lies the same way in
+/// every process. At malloc's 16-byte alignment the same QuarterCar library measured 406
+/// to 461 ns per exchange depending on nothing but the length of the path it was loaded
+/// from (which shifts the heap); aligned, 413–423 across six paths.
+#[repr(align(64))]
 pub struct Instance<M: Model> {
     pub(crate) logger: Logger,
     pub(crate) guid: String,
@@ -283,6 +288,8 @@ pub struct Instance<M: Model> {
     /// its variable declares one ([`model_description::Var::place`]), read directly by
     /// the guard; [`COMPUTED`] for one read through its getter.
     output_offsets: Box<[usize]>,
+    /// Some output has an offset.
+    any_placed: bool,
     /// What those getters returned after the last step, in the same order, while
     /// `outputs_cached`: the guard reads every output anyway, and `fmi2GetReal` of the
     /// outputs (the other call of every communication step) then copies these instead of
@@ -397,6 +404,7 @@ impl<M: Model> Instance<M> {
                 })
                 .collect(),
             output_offsets: Box::new([]),
+            any_placed: false,
             output_values: vec![0.0; real_output_count::<M>()].into_boxed_slice(),
             output_slot: {
                 let mut next = 0;
@@ -422,6 +430,7 @@ impl<M: Model> Instance<M> {
             real_inputs: M::VARIABLES.iter().map(RealInput::of).collect(),
         };
         instance.output_offsets = output_offsets(&instance.core.model);
+        instance.any_placed = instance.output_offsets.iter().any(|&o| o != COMPUTED);
         instance
     }
 
@@ -899,17 +908,24 @@ impl<M: Model> Slave for Instance<M> {
         // calls alone (a call clobbers every register the test would keep), then the test
         // over the stored values without a call in the loop.
         let model = &self.core.model;
-        let base = (model as *const M).cast::<u8>();
-        let reads = self.real_outputs.iter().zip(self.output_offsets.iter());
-        for ((get, &offset), value) in reads.zip(self.output_values.iter_mut()) {
-            *value = if offset != COMPUTED {
-                // SAFETY: `offset` is that of an aligned f64 field inside `M`
-                // (`field_offset`), the one the output's variable declares as its place,
-                // in this live, borrowed model.
-                unsafe { base.add(offset).cast::<f64>().read() }
-            } else {
-                get(model)
-            };
+        if self.any_placed {
+            let base = (model as *const M).cast::<u8>();
+            let reads = self.real_outputs.iter().zip(self.output_offsets.iter());
+            for ((get, &offset), value) in reads.zip(self.output_values.iter_mut()) {
+                *value = if offset != COMPUTED {
+                    // SAFETY: `offset` is that of an aligned f64 field inside `M`
+                    // (`field_offset`), the one the output's variable declares as its
+                    // place, in this live, borrowed model.
+                    unsafe { base.add(offset).cast::<f64>().read() }
+                } else {
+                    get(model)
+                };
+            }
+        } else {
+            // (a model without places: the plain loop, a few instructions less a value)
+            for (get, value) in self.real_outputs.iter().zip(self.output_values.iter_mut()) {
+                *value = get(model);
+            }
         }
         let outputs_finite = all_finite(&self.output_values);
         if outputs_finite && model.check_finite().is_ok() {
