@@ -1434,7 +1434,9 @@ pub fn outputs_read_at_their_places<M: Model + Clone>(
     for k in 0..steps {
         let t = k as f64 * h;
         let x: Vec<f64> = (0..ins.len()).map(|i| input(i, t)).collect();
-        assert_eq!(inst.set_reals(&ins, &x), fmi2OK, "{}", inst.log.texts());
+        if !ins.is_empty() {
+            assert_eq!(inst.set_reals(&ins, &x), fmi2OK, "{}", inst.log.texts());
+        }
         for (&r, &x) in ins.iter().zip(&x) {
             if let Access::Real(_, Some(set)) = M::VARIABLES[r as usize].access {
                 set(&mut m, x);

@@ -182,14 +182,19 @@ impl Describe for FrictionDamper {
         Var::<Self>::input("force_demand", "N", "Force on the body asked by the controller",
             |m| m.force_demand, |m, x| m.force_demand = x).min(-crate::FORCE_DEMAND_MAX).max(crate::FORCE_DEMAND_MAX),
         Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
+        .at(|m| &m.force)
             .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output("current", "A", "Coil current now (after delay and lag)", |m| m.current)
+        .at(|m| &m.current)
             .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output("normal_force", "N", "Normal force on the friction shoes", |m| m.normal_force)
+        .at(|m| &m.normal_force)
             .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output("power", "W", "Dissipated power -force*v_rel (>= 0)", |m| m.power)
+        .at(|m| &m.power)
             .depends_on(&["v_rel", "force_demand"]),
-        Var::<Self>::output("energy", "J", "Energy dissipated since the start", |m| m.energy),
+        Var::<Self>::output("energy", "J", "Energy dissipated since the start", |m| m.energy)
+        .at(|m| &m.energy),
         Var::<Self>::boolean_output("demand_unrealized",
             "The present demand cannot be realized (along the motion, saturated, or below the residual friction while sliding)",
             |m| m.demand_unrealized).depends_on(&["v_rel", "force_demand"]),

@@ -140,6 +140,7 @@ impl Describe for IdealVariableDamper {
             |m, x| m.force_demand = x,
         ).min(-crate::FORCE_DEMAND_MAX).max(crate::FORCE_DEMAND_MAX),
         Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
+        .at(|m| &m.force)
             .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output(
             "damping",
@@ -147,6 +148,7 @@ impl Describe for IdealVariableDamper {
             "Damping coefficient realized now (after delay and lag)",
             |m| m.damping,
         )
+        .at(|m| &m.damping)
         .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output(
             "damping_command",
@@ -154,14 +156,17 @@ impl Describe for IdealVariableDamper {
             "Damping coefficient commanded for the present demand",
             |m| m.damping_command,
         )
+        .at(|m| &m.damping_command)
         .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output("power", "W", "Dissipated power -force*v_rel (>= 0)", |m| {
             m.power
         })
+        .at(|m| &m.power)
         .depends_on(&["v_rel", "force_demand"]),
         Var::<Self>::output("energy", "J", "Energy dissipated since the start", |m| {
             m.energy
-        }),
+        })
+        .at(|m| &m.energy),
         Var::<Self>::boolean_output(
             "demand_unrealized",
             "The present demand cannot be realized (wrong sign or c saturated)",

@@ -1297,16 +1297,16 @@ macro_rules! mr_table {
                 |m| m.deflection, |m, x| m.deflection = x).min(-crate::DEFLECTION_MAX).max(crate::DEFLECTION_MAX),
             Var::<Self>::input("force_demand", "N", "Force on the body asked by the controller",
                 |m| m.force_demand, |m, x| m.force_demand = x).min(-crate::FORCE_DEMAND_MAX).max(crate::FORCE_DEMAND_MAX),
-            Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
+            Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force).at(|m| &m.force)
                 .depends_on(&["v_rel", "deflection", "force_demand"]),
-            Var::<Self>::output("current", "A", "Coil current now (after delay and lag)", |m| m.current)
+            Var::<Self>::output("current", "A", "Coil current now (after delay and lag)", |m| m.current).at(|m| &m.current)
                 .depends_on(&["v_rel", "deflection", "force_demand"]),
             Var::<Self>::output("current_command", "A", "Current the inverse model asks for the present demand",
-                |m| m.current_command).depends_on(&["v_rel", "deflection", "force_demand"]),
+                |m| m.current_command).at(|m| &m.current_command).depends_on(&["v_rel", "deflection", "force_demand"]),
             Var::<Self>::output("power", "W", "Power absorbed -force*v_rel (briefly < 0 at velocity reversals)",
-                |m| m.power).depends_on(&["v_rel", "deflection", "force_demand"]),
-            Var::<Self>::output("energy", "J", "Energy absorbed since the start", |m| m.energy),
-            Var::<Self>::output("z", "m", "Bouc-Wen hysteretic variable", |m| m.z),
+                |m| m.power).at(|m| &m.power).depends_on(&["v_rel", "deflection", "force_demand"]),
+            Var::<Self>::output("energy", "J", "Energy absorbed since the start", |m| m.energy).at(|m| &m.energy),
+            Var::<Self>::output("z", "m", "Bouc-Wen hysteretic variable", |m| m.z).at(|m| &m.z),
             Var::<Self>::boolean_output("demand_unrealized",
                 "The present demand is out of reach of any current in [0, i_max] (or fail_safe)",
                 |m| m.demand_unrealized).depends_on(&["v_rel", "deflection", "force_demand"]),

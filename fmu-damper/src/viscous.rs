@@ -101,12 +101,15 @@ impl Describe for ViscousDamper {
         .min(-crate::FORCE_DEMAND_MAX)
         .max(crate::FORCE_DEMAND_MAX),
         Var::<Self>::output("force", "N", "Force on the body, positive up", |m| m.force)
+            .at(|m| &m.force)
             .depends_on(&["v_rel"]),
         Var::<Self>::output("power", "W", "Dissipated power -force*v_rel", |m| m.power)
+            .at(|m| &m.power)
             .depends_on(&["v_rel"]),
         Var::<Self>::output("energy", "J", "Energy dissipated since the start", |m| {
             m.energy
-        }),
+        })
+        .at(|m| &m.energy),
     ];
 }
 

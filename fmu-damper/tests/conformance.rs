@@ -140,3 +140,20 @@ fn outputs_read_after_every_change_are_the_models() {
     fresh.update_outputs();
     assert_eq!(bits(&outs), read(&fresh, &outs), "after fmi2Reset");
 }
+
+/// The outputs the FMI layer reads at their fields' offsets ([`fmi_cs::Var::at`]): the
+/// places are fields, and through the C ABI every output is the Rust model's, bit for bit,
+/// over 400 steps of the stroke and demand above and after a restored state.
+#[test]
+fn outputs_are_read_at_their_places() {
+    use fmi_cs_testing::outputs_read_at_their_places;
+    fn input(k: usize, t: f64) -> f64 {
+        [v_rel, deflection, demand][k % 3](t)
+    }
+    let lib = library();
+    outputs_read_at_their_places::<ViscousDamper>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<IdealVariableDamper>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<FrictionDamper>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<MRDamper>(&lib, input, 1e-3, 400);
+    outputs_read_at_their_places::<MRDamperSpencer>(&lib, input, 1e-3, 400);
+}

@@ -761,19 +761,22 @@ impl Describe for Road {
             "m",
             "Road height under the wheel (positive up)",
             |m| m.z_road,
-        ),
+        )
+        .at(|m| &m.z_road),
         Var::<Self>::output(
             "dz_road",
             "m/s",
             "Exact time derivative of z_road (analytic)",
             |m| m.dz_road,
-        ),
+        )
+        .at(|m| &m.dz_road),
         Var::<Self>::output(
             "x",
             "m",
             "Road distance of this wheel, speed*t - offset",
             |m| m.x,
-        ),
+        )
+        .at(|m| &m.x),
     ];
 }
 

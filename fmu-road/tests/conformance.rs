@@ -44,3 +44,13 @@ fn every_profile_takes_any_step_size() {
         fmi_cs_testing::any_step_size::<Road>(&lib, &fixture);
     }
 }
+
+/// The outputs the FMI layer reads at their fields' offsets ([`fmi_cs::Var::at`]): the
+/// places are fields, and through the C ABI every output is the Rust model's, bit for bit,
+/// over 400 steps of the default road and after a restored state.
+#[test]
+fn outputs_are_read_at_their_places() {
+    // SAFETY: the library built from this crate.
+    let lib = unsafe { Library::load(&built_library("fmu_road")) };
+    fmi_cs_testing::outputs_read_at_their_places::<Road>(&lib, |_, _| 0.0, 1e-3, 400);
+}
