@@ -95,9 +95,9 @@ macro_rules! plant_table {
             Var::parameter("metrics_start", "s", "Time from which the running RMS/max/damage metrics average", |m: &Self| m.plant.metrics_start, |m: &mut Self, x| m.plant.metrics_start = x),
             Var::integer_output("lift_off_count", "Number of tyre lift-off events (contact -> airborne, detected per RK4 sub-step) since the start", |m: &Self| m.plant.lift_off_count),
             field_output!("energy.stored", "J", "Kinetic + elastic energy of the motion about static equilibrium", plant.energy_stored),
-            field_output!("energy.road_work", "J", "Work done on the vehicle by the road (floor) motion since the start", plant.y[crate::plant::ROAD_WORK]),
-            field_output!("energy.damper_work", "J", "Work done by the f_damper inputs since the start (negative = dissipated)", plant.y[crate::plant::DAMPER_WORK]),
-            field_output!("energy.dissipated", "J", "Energy dissipated by the passive dampers and friction since the start", plant.y[crate::plant::DISSIPATED]),
+            field_output!("energy.road_work", "J", "Work done on the vehicle by the road (floor) motion since the start", plant.y[crate::mech::ROAD_WORK]),
+            field_output!("energy.damper_work", "J", "Work done by the f_damper inputs since the start (negative = dissipated)", plant.y[crate::mech::DAMPER_WORK]),
+            field_output!("energy.dissipated", "J", "Energy dissipated by the passive dampers and friction since the start", plant.y[crate::mech::DISSIPATED]),
         ]
     };
 }

@@ -50,6 +50,11 @@ pub const UMAX: usize = 4;
 // every plant but the half truck, which it left flat.
 /// Length of the integrated state: q, q̇, and three energy integrals.
 pub const NY: usize = 2 * NMAX + 3;
+/// Where in the integrated state the three energy integrals are: the work of the road, of
+/// the external damper forces, and the passive dissipation.
+pub const ROAD_WORK: usize = 2 * NMAX;
+pub const DAMPER_WORK: usize = 2 * NMAX + 1;
+pub const DISSIPATED: usize = 2 * NMAX + 2;
 /// Standard gravity [m/s²].
 pub const G: f64 = 9.80665;
 

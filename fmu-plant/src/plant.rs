@@ -3,8 +3,8 @@
 
 use crate::composed::{columns, steps_before_composing, Composed, MAX_COMPOSED_SUBSTEPS, SIG};
 use crate::mech::{
-    dof_mask, rec, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point, EMAX,
-    NMAX, NY,
+    dof_mask, rec, sparse_dot, ElementState, Generic, Inputs, Layout, LayoutId, Mech, Point,
+    DAMPER_WORK, DISSIPATED, EMAX, NMAX, NY, ROAD_WORK,
 };
 use crate::metrics::{Lockstep, TyreForceMetrics, WkRms};
 use crate::vehicles::{
@@ -17,11 +17,6 @@ pub const CMAX: usize = 4;
 /// Maximum number of measuring points for accelerations (motorcycle/half car: cg, front,
 /// rear; seat: seat, upper, lower).
 pub const PMAX: usize = 3;
-/// Where in the integrator state the three energy integrals are: the work of the road, of
-/// the external damper forces, and the passive dissipation.
-pub const ROAD_WORK: usize = 2 * NMAX;
-pub const DAMPER_WORK: usize = 2 * NMAX + 1;
-pub const DISSIPATED: usize = 2 * NMAX + 2;
 
 /// Most RK4 sub-steps one communication step may take: the bound on the work of a
 /// `fmi2DoStep` (about 0.2 ms to 1 ms of CPU time at this count).
@@ -584,8 +579,8 @@ impl Plant {
             }
         }
         self.y[..2 * NMAX].copy_from_slice(&end);
-        for m in 0..3 {
-            self.y[2 * NMAX + m] += growth[m];
+        for (integral, g) in self.y[ROAD_WORK..=DISSIPATED].iter_mut().zip(growth) {
+            *integral += g;
         }
         // The end of the step as the sub-stepping ends it: one derivative evaluation gives
         // the accelerations and every element's state for the outputs.
