@@ -223,9 +223,7 @@ fn field_offset<M>(model: &M, place: fn(&M) -> &f64) -> Option<usize> {
 
 /// The offsets of the Real outputs ([`Instance::output_offsets`]) for `model`.
 fn output_offsets<M: Model>(model: &M) -> Box<[usize]> {
-    M::VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output && matches!(v.access, Access::Real(..)))
+    real_output_rows::<M>()
         .map(|v| {
             v.place
                 .and_then(|place| field_offset(model, place))
@@ -390,32 +388,29 @@ fn stop_tolerance(start: f64, stop: f64, h: f64) -> f64 {
 
 impl<M: Model> Instance<M> {
     pub fn new(logger: Logger, guid: String) -> Self {
-        let mut instance = Instance {
+        // (offsets within the model: the same wherever the instance is moved to)
+        let core = Core::new();
+        let output_offsets = output_offsets(&core.model);
+        Instance {
             logger,
             guid,
-            core: Core::new(),
+            core,
             strings: Vec::new(),
-            real_outputs: M::VARIABLES
-                .iter()
-                .filter(|v| v.causality == Causality::Output)
-                .filter_map(|v| match v.access {
-                    Access::Real(get, _) => Some(get),
-                    _ => None,
-                })
-                .collect(),
-            output_offsets: Box::new([]),
-            any_placed: false,
+            real_outputs: real_output_rows::<M>().map(real_getter).collect(),
+            any_placed: output_offsets.iter().any(|&o| o != COMPUTED),
+            output_offsets,
             output_values: vec![0.0; real_output_count::<M>()].into_boxed_slice(),
             output_slot: {
                 let mut next = 0;
                 M::VARIABLES
                     .iter()
-                    .map(|v| match v.access {
-                        Access::Real(..) if v.causality == Causality::Output => {
+                    .map(|v| {
+                        if is_real_output(v) {
                             next += 1;
                             next - 1
+                        } else {
+                            usize::MAX
                         }
-                        _ => usize::MAX,
                     })
                     .collect()
             },
@@ -428,10 +423,7 @@ impl<M: Model> Instance<M> {
                 })
                 .collect(),
             real_inputs: M::VARIABLES.iter().map(RealInput::of).collect(),
-        };
-        instance.output_offsets = output_offsets(&instance.core.model);
-        instance.any_placed = instance.output_offsets.iter().any(|&o| o != COMPUTED);
-        instance
+        }
     }
 
     fn variable(
@@ -764,12 +756,20 @@ pub fn all_finite(values: &[f64]) -> bool {
     (lanes[0] + lanes[1]) + (lanes[2] + lanes[3]) == 0.0
 }
 
+/// Whether a row is a Real output: one of the values the step's guard reads.
+fn is_real_output<M>(v: &model_description::Var<M>) -> bool {
+    v.causality == Causality::Output && matches!(v.access, Access::Real(..))
+}
+
+/// The Real output rows in table order: the order of `Instance::real_outputs`,
+/// `output_offsets` and `output_values`.
+fn real_output_rows<M: Model>() -> impl Iterator<Item = &'static model_description::Var<M>> {
+    M::VARIABLES.iter().filter(|v| is_real_output(v))
+}
+
 /// Real outputs in the table (the length of `Instance::real_outputs`).
 fn real_output_count<M: Model>() -> usize {
-    M::VARIABLES
-        .iter()
-        .filter(|v| v.causality == Causality::Output && matches!(v.access, Access::Real(..)))
-        .count()
+    real_output_rows::<M>().count()
 }
 
 fn real_getter<M>(v: &model_description::Var<M>) -> fn(&M) -> f64 {
