@@ -1510,6 +1510,38 @@ pub fn real_inputs<M: Model>() -> Vec<u32> {
         .collect()
 }
 
+/// One line naming the machine a benchmark ran on: processor, CPUs, load average. The
+/// ratios to the bounds move with the host (the README's tables were measured on several
+/// hosts of one machine kind, which the tables could not tell apart without it), so every
+/// bench prints it first. Linux's `/proc` where it exists; elsewhere what `std` knows.
+pub fn host_line() -> String {
+    let cpuinfo = std::fs::read_to_string("/proc/cpuinfo").unwrap_or_default();
+    let field = |key: &str| {
+        cpuinfo
+            .lines()
+            .find(|l| l.split(':').next().is_some_and(|k| k.trim() == key))
+            .and_then(|l| l.split_once(':'))
+            .map(|(_, v)| v.trim().to_string())
+    };
+    let processor = match (field("model name"), field("cpu family"), field("model")) {
+        (Some(name), Some(family), Some(model)) => {
+            format!("{name} (family {family}, model {model})")
+        }
+        (Some(name), _, _) => name,
+        _ => std::env::consts::ARCH.to_string(),
+    };
+    let cpus = std::thread::available_parallelism().map_or(0, |n| n.get());
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "unknown".into());
+    format!(
+        "host: {processor}, {cpus} CPUs, {} {}, load average {load}",
+        std::env::consts::OS,
+        std::env::consts::ARCH
+    )
+}
+
 /// Cost [ns per call] of `figure` and of `bound`, measured in the same run: rounds of
 /// `calls` calls of each, interleaved, the least disturbed (fastest) round of each kept.
 /// The machine is shared and its speed drifts; interleaving makes the RATIO meaningful

@@ -145,6 +145,7 @@ fn beside_passive<M: Model>(lib: &Library, name: &str) {
 }
 
 fn main() {
+    println!("{}\n", fmi_cs_testing::host_line());
     println!("law (1 ms step)                    set+get+do_step      do_step alone");
     bench::<Passive>("PassiveController", |_| {});
     bench::<SkyhookOnOff>("SkyhookOnOff", |_| {});

@@ -80,6 +80,7 @@ fn bench<M: Ports>(name: &str, m: M) {
 }
 
 fn main() {
+    println!("{}\n", fmi_cs_testing::host_line());
     bench("ViscousDamper", ViscousDamper::default());
     bench("IdealVariableDamper", IdealVariableDamper::default());
     let mut ideal = IdealVariableDamper::default();

@@ -150,6 +150,7 @@ fn model_step_alone<M: Model, const N: usize>(dense: &mut DenseRk4<N>) -> (f64, 
 }
 
 fn main() {
+    println!("{}\n", fmi_cs_testing::host_line());
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_plant")) };
     step_costs(&lib);

@@ -88,6 +88,7 @@ fn kernel() {
 }
 
 fn main() {
+    println!("{}\n", fmi_cs_testing::host_line());
     kernel();
     let p = |name: &str| Road {
         profile: fmu_road::profile(name),

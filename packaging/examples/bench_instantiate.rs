@@ -49,6 +49,7 @@ fn per_cycle_us(mut f: impl FnMut()) -> f64 {
 }
 
 fn main() {
+    println!("{}\n", fmi_cs_testing::host_line());
     let root = workspace_root();
     println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | warm instantiate + free [µs] | first instantiate + initialization [µs] |");
     println!("|---|---|---|---|---|---|---|");

@@ -407,6 +407,7 @@ fn bench(ssp: &Path, steps: usize) {
 }
 
 fn main() {
+    println!("{}\n", fmi_cs_testing::host_line());
     let mut args = std::env::args().skip(1).peekable();
     let mut steps = STEPS;
     if args.peek().map(String::as_str) == Some("--steps") {
