@@ -1370,13 +1370,103 @@ pub fn load_unload_cycles<M: Model>(path: &Path, fixture: &Fixture, cycles: usiz
     }
 }
 
+/// Through the C ABI of `lib`, every Real output of `M` reads bit for bit what the same
+/// model driven in plain Rust reads, wherever the FMI layer takes it from (the values its
+/// step's finiteness guard kept, a place, a getter, a refresh after a set):
+/// - after the inputs from `input(k, t)` are set before each of `steps` steps of `h` (the
+///   Rust model then runs [`Model::update_outputs`], as the layer does before such a read);
+/// - after each step, and in a read that mixes an input in among the outputs;
+/// - after a state saved half-way is restored, and a step after it;
+/// - after `fmi2Reset`, in initialization mode, against a default model initialized.
+///
+/// Returns the Rust model after its `steps` steps, for checks on what it holds.
+pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
+    lib: &Library,
+    input: fn(usize, f64) -> f64,
+    h: f64,
+    steps: usize,
+) -> M {
+    use model_description::Access;
+    let (ins, outs) = (real_inputs::<M>(), real_outputs::<M>());
+    let read = |m: &M, vrs: &[u32]| -> Vec<u64> {
+        vrs.iter()
+            .map(|&r| match M::VARIABLES[r as usize].access {
+                Access::Real(get, _) => get(m).to_bits(),
+                _ => unreachable!("a Real variable"),
+            })
+            .collect()
+    };
+    let inst = Instance::new(lib, &model_description::guid::<M>());
+    inst.initialize();
+    let bits = |vrs: &[u32]| -> Vec<u64> {
+        let (status, y) = inst.get_reals(vrs);
+        assert_eq!(status, fmi2OK, "{}", inst.log.texts());
+        y.iter().map(|x| x.to_bits()).collect()
+    };
+    let name = M::MODEL_IDENTIFIER;
+    let mut mixed = outs.clone();
+    if let Some(&first) = ins.first() {
+        mixed.insert(outs.len().min(1), first);
+    }
+    let mut m = M::default();
+    m.initialize(0.0).expect("default parameters");
+    let mut saved = None;
+    for k in 0..steps {
+        let t = k as f64 * h;
+        if !ins.is_empty() {
+            let x: Vec<f64> = (0..ins.len()).map(|i| input(i, t)).collect();
+            assert_eq!(inst.set_reals(&ins, &x), fmi2OK, "{}", inst.log.texts());
+            for (&r, &x) in ins.iter().zip(&x) {
+                if let Access::Real(_, Some(set)) = M::VARIABLES[r as usize].access {
+                    set(&mut m, x);
+                }
+            }
+            m.update_outputs();
+            assert_eq!(
+                bits(&outs),
+                read(&m, &outs),
+                "{name}: after the set at step {k}"
+            );
+        }
+        assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
+        m.do_step(t, h).expect("a step");
+        assert_eq!(bits(&outs), read(&m, &outs), "{name}: after step {k}");
+        assert_eq!(
+            bits(&mixed),
+            read(&m, &mixed),
+            "{name}: outputs and an input, step {k}"
+        );
+        if k == steps / 2 {
+            saved = Some((inst.get_state(), m.clone(), t + h));
+        }
+    }
+    // A state from before: what it holds, not the values the last step left.
+    let (state, mut then, t) = saved.expect("a saved state");
+    assert_eq!(inst.set_state(state), fmi2OK, "{}", inst.log.texts());
+    assert_eq!(
+        bits(&outs),
+        read(&then, &outs),
+        "{name}: the restored state"
+    );
+    assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
+    then.do_step(t, h).expect("a step");
+    assert_eq!(bits(&outs), read(&then, &outs), "{name}: a step after it");
+    inst.free_state(state);
+    // Reset: the defaults again (read in initialization mode, as the model initializes).
+    assert_eq!(inst.reset(), fmi2OK, "{}", inst.log.texts());
+    assert_eq!(inst.enter_init(), fmi2OK, "{}", inst.log.texts());
+    let mut fresh = M::default();
+    fresh.initialize(0.0).expect("default parameters");
+    fresh.update_outputs();
+    assert_eq!(bits(&outs), read(&fresh, &outs), "{name}: after fmi2Reset");
+    m
+}
+
 /// Every Real output declared at a place in the model ([`model_description::Var::place`],
 /// which the FMI layer reads at its offset instead of calling the getter) is a field of
 /// the struct: at the same offset in two instances (the default and a fresh one, and
-/// after `steps` steps), inside the struct, and what the getter returns. And through the
-/// C ABI of `lib`, with the inputs from `input(k, t)` set before each of `steps` steps of
-/// `h`, every Real output reads bit for bit what the same model driven in plain Rust
-/// reads (the offsets in use), after every step and after a restored state.
+/// after `steps` steps), inside the struct, and what the getter returns. Then
+/// [`outputs_through_the_c_abi_are_the_models`] with the offsets in use.
 pub fn outputs_read_at_their_places<M: Model + Clone>(
     lib: &Library,
     input: fn(usize, f64) -> f64,
@@ -1384,7 +1474,7 @@ pub fn outputs_read_at_their_places<M: Model + Clone>(
     steps: usize,
 ) {
     use model_description::Access;
-    let (ins, outs) = (real_inputs::<M>(), real_outputs::<M>());
+    let outs = real_outputs::<M>();
     let getter = |r: u32| match M::VARIABLES[r as usize].access {
         Access::Real(get, _) => get,
         _ => unreachable!("a Real output"),
@@ -1422,51 +1512,8 @@ pub fn outputs_read_at_their_places<M: Model + Clone>(
         "{}: no output declares its place",
         M::MODEL_IDENTIFIER
     );
-    let inst = Instance::new(lib, &model_description::guid::<M>());
-    inst.initialize();
-    let read = |m: &M| -> Vec<u64> { outs.iter().map(|&r| getter(r)(m).to_bits()).collect() };
-    let bits = || -> Vec<u64> {
-        let (status, y) = inst.get_reals(&outs);
-        assert_eq!(status, fmi2OK, "{}", inst.log.texts());
-        y.iter().map(|x| x.to_bits()).collect()
-    };
-    let mut saved = None;
-    for k in 0..steps {
-        let t = k as f64 * h;
-        let x: Vec<f64> = (0..ins.len()).map(|i| input(i, t)).collect();
-        if !ins.is_empty() {
-            assert_eq!(inst.set_reals(&ins, &x), fmi2OK, "{}", inst.log.texts());
-        }
-        for (&r, &x) in ins.iter().zip(&x) {
-            if let Access::Real(_, Some(set)) = M::VARIABLES[r as usize].access {
-                set(&mut m, x);
-            }
-        }
-        assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
-        m.do_step(t, h).expect("a step");
-        assert_eq!(bits(), read(&m), "{}: after step {k}", M::MODEL_IDENTIFIER);
-        if k == steps / 2 {
-            saved = Some((inst.get_state(), m.clone(), t + h));
-        }
-    }
-    assert_eq!(offsets(&m), declared, "{}", M::MODEL_IDENTIFIER);
-    let (state, mut then, t) = saved.expect("a saved state");
-    assert_eq!(inst.set_state(state), fmi2OK, "{}", inst.log.texts());
-    assert_eq!(
-        bits(),
-        read(&then),
-        "{}: the restored state",
-        M::MODEL_IDENTIFIER
-    );
-    assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
-    then.do_step(t, h).expect("a step");
-    assert_eq!(
-        bits(),
-        read(&then),
-        "{}: a step after it",
-        M::MODEL_IDENTIFIER
-    );
-    inst.free_state(state);
+    let after = outputs_through_the_c_abi_are_the_models::<M>(lib, input, h, steps);
+    assert_eq!(offsets(&after), declared, "{}", M::MODEL_IDENTIFIER);
 }
 
 /// Mean wall-clock cost [ns] of one `fmi2DoStep(h)` followed by one `fmi2GetReal` of

@@ -81,8 +81,9 @@ fn plant_survives_load_unload_cycles() {
 
 /// The outputs the FMI layer reads at their fields' offsets ([`fmi_cs::Var::at`]): the
 /// places are fields, and through the C ABI every output is the Rust model's, bit for bit,
-/// over 400 steps with moving inputs (composed and, for the friction-free defaults after 3
-/// steps, by the composition) and after a restored state.
+/// over 400 steps with moving inputs (sub-stepped and, for the friction-free defaults after
+/// 3 steps, by the composition): after each set and step, in a read mixing outputs and an
+/// input, after a restored state and after a reset.
 #[test]
 fn outputs_are_read_at_their_places() {
     fn input(k: usize, t: f64) -> f64 {

@@ -47,7 +47,7 @@ fn every_profile_takes_any_step_size() {
 
 /// The outputs the FMI layer reads at their fields' offsets ([`fmi_cs::Var::at`]): the
 /// places are fields, and through the C ABI every output is the Rust model's, bit for bit,
-/// over 400 steps of the default road and after a restored state.
+/// over 400 steps of the default road, after a restored state and after a reset.
 #[test]
 fn outputs_are_read_at_their_places() {
     // SAFETY: the library built from this crate.
