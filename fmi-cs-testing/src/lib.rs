@@ -1404,6 +1404,9 @@ pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
         y.iter().map(|x| x.to_bits()).collect()
     };
     let name = M::MODEL_IDENTIFIER;
+    let agree = |m: &M, vrs: &[u32], when: std::fmt::Arguments| {
+        assert_eq!(bits(vrs), read(m, vrs), "{name}: {when}");
+    };
     let mut mixed = outs.clone();
     if let Some(&first) = ins.first() {
         mixed.insert(outs.len().min(1), first);
@@ -1422,20 +1425,12 @@ pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
                 }
             }
             m.update_outputs();
-            assert_eq!(
-                bits(&outs),
-                read(&m, &outs),
-                "{name}: after the set at step {k}"
-            );
+            agree(&m, &outs, format_args!("after the set at step {k}"));
         }
         assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
         m.do_step(t, h).expect("a step");
-        assert_eq!(bits(&outs), read(&m, &outs), "{name}: after step {k}");
-        assert_eq!(
-            bits(&mixed),
-            read(&m, &mixed),
-            "{name}: outputs and an input, step {k}"
-        );
+        agree(&m, &outs, format_args!("after step {k}"));
+        agree(&m, &mixed, format_args!("outputs and an input, step {k}"));
         if k == steps / 2 {
             saved = Some((inst.get_state(), m.clone(), t + h));
         }
@@ -1443,14 +1438,10 @@ pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
     // A state from before: what it holds, not the values the last step left.
     let (state, mut then, t) = saved.expect("a saved state");
     assert_eq!(inst.set_state(state), fmi2OK, "{}", inst.log.texts());
-    assert_eq!(
-        bits(&outs),
-        read(&then, &outs),
-        "{name}: the restored state"
-    );
+    agree(&then, &outs, format_args!("the restored state"));
     assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
     then.do_step(t, h).expect("a step");
-    assert_eq!(bits(&outs), read(&then, &outs), "{name}: a step after it");
+    agree(&then, &outs, format_args!("a step after it"));
     inst.free_state(state);
     // Reset: the defaults again (read in initialization mode, as the model initializes).
     assert_eq!(inst.reset(), fmi2OK, "{}", inst.log.texts());
@@ -1458,7 +1449,7 @@ pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
     let mut fresh = M::default();
     fresh.initialize(0.0).expect("default parameters");
     fresh.update_outputs();
-    assert_eq!(bits(&outs), read(&fresh, &outs), "{name}: after fmi2Reset");
+    agree(&fresh, &outs, format_args!("after fmi2Reset"));
     m
 }
 
