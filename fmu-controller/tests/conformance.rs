@@ -2,7 +2,8 @@
 //! ABI of the built library (one cdylib carries all eleven).
 
 use fmi_cs::Model;
-use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, Library, Value};
+use fmi_cs_testing::{built_library, conformance, load_unload_cycles, Fixture, InputSignal};
+use fmi_cs_testing::{Library, Value};
 use fmu_controller::*;
 
 fn fixture() -> Fixture {
@@ -10,17 +11,30 @@ fn fixture() -> Fixture {
         // Accepted by the declared range (min 0), refused by initialize (must be > 0).
         refused_by_initialize: Some(("sample_period", Value::Real(0.0))),
         setup: vec![("noise_std.v_rel", Value::Real(0.001))],
-        inputs: vec![
-            ("deflection", |t| 0.02 * (6.0 * t).sin()),
-            ("v_rel", |t| 0.12 * (6.0 * t).cos()),
-            ("v_body", |t| 0.1 * (5.0 * t + 0.5).sin()),
-            ("a_body", |t| 0.5 * (5.0 * t + 0.5).cos()),
-            ("v_wheel", |t| 0.2 * (11.0 * t).cos()),
-            ("a_wheel", |t| -2.2 * (11.0 * t).sin()),
-            ("f_spring", |t| -400.0 * (6.0 * t).sin()),
-            ("f_tyre_dyn", |t| 300.0 * (11.0 * t).cos()),
-        ],
+        inputs: INPUTS.to_vec(),
     }
+}
+
+/// The eight measurements every law reads, as signals of time (one body and wheel motion).
+const INPUTS: [(&str, InputSignal); 8] = [
+    ("deflection", |t| 0.02 * (6.0 * t).sin()),
+    ("v_rel", |t| 0.12 * (6.0 * t).cos()),
+    ("v_body", |t| 0.1 * (5.0 * t + 0.5).sin()),
+    ("a_body", |t| 0.5 * (5.0 * t + 0.5).cos()),
+    ("v_wheel", |t| 0.2 * (11.0 * t).cos()),
+    ("a_wheel", |t| -2.2 * (11.0 * t).sin()),
+    ("f_spring", |t| -400.0 * (6.0 * t).sin()),
+    ("f_tyre_dyn", |t| 300.0 * (11.0 * t).cos()),
+];
+
+/// [`INPUTS`] by the index among `M`'s Real inputs that the output comparison passes.
+fn input_of<M: Model>(k: usize, t: f64) -> f64 {
+    let name = M::VARIABLES[fmi_cs_testing::real_inputs::<M>()[k] as usize].name;
+    let (_, signal) = INPUTS
+        .iter()
+        .find(|(n, _)| *n == name)
+        .unwrap_or_else(|| panic!("no signal for the input '{name}'"));
+    signal(t)
 }
 
 fn check<M: Model>(lib: &Library) {
@@ -54,33 +68,25 @@ fn controller_survives_load_unload_cycles() {
 /// refresh after a set and the getters all agree with the model).
 #[test]
 fn outputs_through_the_c_abi_are_the_laws() {
-    use fmi_cs_testing::outputs_through_the_c_abi_are_the_models as check;
-    // Each input its own slow wave, in phase by input, of a size the laws switch on.
-    fn input(k: usize, t: f64) -> f64 {
-        let (amplitude, rate) = [
-            (0.02, 6.0),
-            (0.12, 6.0),
-            (0.1, 5.0),
-            (0.5, 5.0),
-            (0.2, 11.0),
-            (2.2, 11.0),
-            (400.0, 6.0),
-            (300.0, 11.0),
-        ][k % 8];
-        amplitude * (rate * t + 0.7 * k as f64).sin()
-    }
     // SAFETY: the library built from this crate.
     let lib = unsafe { Library::load(&built_library("fmu_controller")) };
-    let (h, steps) = (1e-3, 400);
-    check::<PassiveController>(&lib, input, h, steps);
-    check::<SkyhookOnOffController>(&lib, input, h, steps);
-    check::<SkyhookContinuousController>(&lib, input, h, steps);
-    check::<GroundhookController>(&lib, input, h, steps);
-    check::<HybridSkyGroundController>(&lib, input, h, steps);
-    check::<AddController>(&lib, input, h, steps);
-    check::<SkyhookAddController>(&lib, input, h, steps);
-    check::<BalanceController>(&lib, input, h, steps);
-    check::<HybridBalanceController>(&lib, input, h, steps);
-    check::<FuzzyController>(&lib, input, h, steps);
-    check::<FuzzyVscController>(&lib, input, h, steps);
+    fn compare<M: Model + Clone>(lib: &Library) {
+        fmi_cs_testing::outputs_through_the_c_abi_are_the_models::<M>(
+            lib,
+            input_of::<M>,
+            1e-3,
+            400,
+        );
+    }
+    compare::<PassiveController>(&lib);
+    compare::<SkyhookOnOffController>(&lib);
+    compare::<SkyhookContinuousController>(&lib);
+    compare::<GroundhookController>(&lib);
+    compare::<HybridSkyGroundController>(&lib);
+    compare::<AddController>(&lib);
+    compare::<SkyhookAddController>(&lib);
+    compare::<BalanceController>(&lib);
+    compare::<HybridBalanceController>(&lib);
+    compare::<FuzzyController>(&lib);
+    compare::<FuzzyVscController>(&lib);
 }
