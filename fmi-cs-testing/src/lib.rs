@@ -1376,17 +1376,17 @@ pub fn load_unload_cycles<M: Model>(path: &Path, fixture: &Fixture, cycles: usiz
 /// - after the inputs from `input(k, t)` are set before each of `steps` steps of `h` (the
 ///   Rust model then runs [`Model::update_outputs`], as the layer does before such a read);
 /// - after each step, and in a read that mixes an input in among the outputs;
-/// - after a state saved half-way is restored, and a step after it;
+/// - after a state saved half-way is restored (which must read differently from the last
+///   step's), and a step after it;
 /// - after `fmi2Reset`, in initialization mode, against a default model initialized.
 ///
-/// Returns the Rust model after its `steps` steps and the one restored from half-way (as
-/// saved, before its step after), for checks on what they hold.
+/// Returns the Rust model after its `steps` steps, for checks on what it holds.
 pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
     lib: &Library,
     input: fn(usize, f64) -> f64,
     h: f64,
     steps: usize,
-) -> (M, M) {
+) -> M {
     use model_description::Access;
     let (ins, outs) = (real_inputs::<M>(), real_outputs::<M>());
     let read = |m: &M, vrs: &[u32]| -> Vec<u64> {
@@ -1440,7 +1440,12 @@ pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
     let (state, mut then, t) = saved.expect("a saved state");
     assert_eq!(inst.set_state(state), fmi2OK, "{}", inst.log.texts());
     agree(&then, &outs, format_args!("the restored state"));
-    let restored = then.clone();
+    // Else restoring would prove nothing.
+    assert_ne!(
+        read(&then, &outs),
+        read(&m, &outs),
+        "{name}: the restored state reads as the last step's"
+    );
     assert_eq!(inst.step(t, h), fmi2OK, "{}", inst.log.texts());
     then.do_step(t, h).expect("a step");
     agree(&then, &outs, format_args!("a step after it"));
@@ -1452,15 +1457,14 @@ pub fn outputs_through_the_c_abi_are_the_models<M: Model + Clone>(
     fresh.initialize(0.0).expect("default parameters");
     fresh.update_outputs();
     agree(&fresh, &outs, format_args!("after fmi2Reset"));
-    (m, restored)
+    m
 }
 
 /// Every Real output declared at a place in the model ([`model_description::Var::place`],
 /// which the FMI layer reads at its offset instead of calling the getter) is a field of
 /// the struct: at the same offset in two instances (the default and a fresh one, and
 /// after `steps` steps), inside the struct, and what the getter returns. Then
-/// [`outputs_through_the_c_abi_are_the_models`] with the offsets in use, where the restored
-/// state's outputs differ from the last step's (else restoring would prove nothing).
+/// [`outputs_through_the_c_abi_are_the_models`] with the offsets in use.
 pub fn outputs_read_at_their_places<M: Model + Clone>(
     lib: &Library,
     input: fn(usize, f64) -> f64,
@@ -1506,15 +1510,8 @@ pub fn outputs_read_at_their_places<M: Model + Clone>(
         "{}: no output declares its place",
         M::MODEL_IDENTIFIER
     );
-    let (after, restored) = outputs_through_the_c_abi_are_the_models::<M>(lib, input, h, steps);
+    let after = outputs_through_the_c_abi_are_the_models::<M>(lib, input, h, steps);
     assert_eq!(offsets(&after), declared, "{}", M::MODEL_IDENTIFIER);
-    let read = |m: &M| -> Vec<u64> { outs.iter().map(|&r| getter(r)(m).to_bits()).collect() };
-    assert_ne!(
-        read(&restored),
-        read(&after),
-        "{}: the restored state reads as the last step's",
-        M::MODEL_IDENTIFIER
-    );
 }
 
 /// Mean wall-clock cost [ns] of one `fmi2DoStep(h)` followed by one `fmi2GetReal` of
