@@ -77,24 +77,30 @@ impl Entry {
         }
     }
 
-    /// The model's FMI 2.0 GUID, computed on first use.
+    /// The model's FMI 2.0 GUID: the compiled-in one of a shipped build, else computed on
+    /// first use.
     pub fn guid(&self) -> &str {
-        self.guid_cache
-            .get_or_init(|| match embedded_tokens(self.model_identifier) {
-                Some((guid, _)) => TokenText::new(guid),
-                None => TokenText::new(&(self.compute_guid)()),
-            })
-            .as_str()
+        match EMBEDDED_TOKENS {
+            Some(table) => lookup_tokens(table, self.model_identifier).map_or("", |(guid, _)| guid),
+            None => self
+                .guid_cache
+                .get_or_init(|| TokenText::new(&(self.compute_guid)()))
+                .as_str(),
+        }
     }
 
-    /// The model's FMI 3.0 instantiation token, computed on first use.
+    /// The model's FMI 3.0 instantiation token: the compiled-in one of a shipped build, else
+    /// computed on first use.
     pub fn instantiation_token(&self) -> &str {
-        self.token_cache
-            .get_or_init(|| match embedded_tokens(self.model_identifier) {
-                Some((_, token)) => TokenText::new(token),
-                None => TokenText::new(&(self.compute_instantiation_token)()),
-            })
-            .as_str()
+        match EMBEDDED_TOKENS {
+            Some(table) => {
+                lookup_tokens(table, self.model_identifier).map_or("", |(_, token)| token)
+            }
+            None => self
+                .token_cache
+                .get_or_init(|| TokenText::new(&(self.compute_instantiation_token)()))
+                .as_str(),
+        }
     }
 }
 
@@ -103,37 +109,34 @@ fn not_rendered() -> String {
     String::new()
 }
 
-/// GUIDs and instantiation tokens embedded at compile time: `identifier guid token`, one
-/// model per line, in the environment variable `FMI_CS_EMBEDDED_TOKENS` of the build.
-///
-/// Why: the GUID is a hash of the rendered model description, and rendering the
-/// descriptions of a library's models costs 0.1–1 ms, paid by the first `fmi2Instantiate`
-/// after every load (FMPy `dlclose`s after each instance). The packaging step renders them
-/// anyway, in the `describe` build of the same source, and hands them to the shipped build
-/// in this variable (cargo rebuilds when it changes); it then instantiates every model of
-/// the shipped binary with the rendered GUID and token, so an embedded value that differed
-/// from the rendered one could not ship. Builds without the variable (plain `cargo build`,
-/// the tests) render on first use as before.
-const EMBEDDED_TOKENS: Option<&str> = option_env!("FMI_CS_EMBEDDED_TOKENS");
+// GUIDs and instantiation tokens embedded at compile time: `(identifier, guid, token)`,
+// compiled by the build script from the environment variable `FMI_CS_EMBEDDED_TOKENS` of
+// the build (`identifier guid token`, one model per line); `None` without it.
+//
+// Why: the GUID is a hash of the rendered model description, and rendering the
+// descriptions of a library's models costs 0.1–1 ms, paid by the first `fmi2Instantiate`
+// after every load (FMPy `dlclose`s after each instance). The packaging step renders them
+// anyway, in the `describe` build of the same source, and hands them to the shipped build
+// in this variable (cargo rebuilds when it changes); it then instantiates every model of
+// the shipped binary with the rendered GUID and token, so an embedded value that differed
+// from the rendered one could not ship. Builds without the variable (plain `cargo build`,
+// the tests) render on first use as before.
+include!(concat!(env!("OUT_DIR"), "/embedded_tokens.rs"));
 
-/// Whether this build carries embedded GUIDs and tokens ([`EMBEDDED_TOKENS`]).
+/// Whether this build carries embedded GUIDs and tokens (`FMI_CS_EMBEDDED_TOKENS`).
 pub fn tokens_embedded() -> bool {
     EMBEDDED_TOKENS.is_some()
 }
 
-fn embedded_tokens(identifier: &str) -> Option<(&'static str, &'static str)> {
-    lookup_tokens(EMBEDDED_TOKENS?, identifier)
-}
-
-/// The `(guid, token)` of `identifier` in `identifier guid token` lines.
-pub fn lookup_tokens<'a>(lines: &'a str, identifier: &str) -> Option<(&'a str, &'a str)> {
-    lines.lines().find_map(|line| {
-        let mut fields = line.split_whitespace();
-        if fields.next()? != identifier {
-            return None;
-        }
-        Some((fields.next()?, fields.next()?))
-    })
+/// The `(guid, token)` of `identifier` in a table of `(identifier, guid, token)`.
+pub fn lookup_tokens<'a>(
+    table: &[(&'a str, &'a str, &'a str)],
+    identifier: &str,
+) -> Option<(&'a str, &'a str)> {
+    table
+        .iter()
+        .find(|(id, _, _)| *id == identifier)
+        .map(|&(_, guid, token)| (guid, token))
 }
 
 /// A GUID or token held inline (`{8-4-4-4-12}` is 38 bytes; longer text is never produced by
@@ -573,12 +576,32 @@ mod tests {
 
     #[test]
     fn embedded_tokens_are_looked_up_by_model_identifier() {
-        let lines = "QuarterCar {a-1} {t-1}\nHalfTruck {a-5} {t-5}\n";
-        assert_eq!(lookup_tokens(lines, "HalfTruck"), Some(("{a-5}", "{t-5}")));
-        assert_eq!(lookup_tokens(lines, "QuarterCar"), Some(("{a-1}", "{t-1}")));
-        // a prefix of an identifier is not that identifier; a short line is no entry
-        assert_eq!(lookup_tokens(lines, "Half"), None);
-        assert_eq!(lookup_tokens("Seat {a-6}\n", "Seat"), None);
-        assert_eq!(lookup_tokens("", "Seat"), None);
+        let table = crate::embedded_tokens::parse_token_lines(
+            "QuarterCar {a-1} {t-1}\nHalfTruck {a-5} {t-5}\n",
+        )
+        .unwrap();
+        assert_eq!(lookup_tokens(&table, "HalfTruck"), Some(("{a-5}", "{t-5}")));
+        assert_eq!(
+            lookup_tokens(&table, "QuarterCar"),
+            Some(("{a-1}", "{t-1}"))
+        );
+        // a prefix of an identifier is not that identifier
+        assert_eq!(lookup_tokens(&table, "Half"), None);
+        assert_eq!(lookup_tokens(&[], "Seat"), None);
+    }
+
+    #[test]
+    fn a_line_that_is_not_three_fields_fails_the_build() {
+        use crate::embedded_tokens::parse_token_lines;
+        assert!(parse_token_lines("Seat {a-6}\n")
+            .unwrap_err()
+            .contains("'Seat {a-6}'"));
+        assert!(parse_token_lines("Seat {a-6} {t-6} extra").is_err());
+        // blank lines (a trailing newline) are no entry
+        assert_eq!(
+            parse_token_lines("\nSeat {a} {t}\n\n").unwrap(),
+            [("Seat", "{a}", "{t}")]
+        );
+        assert_eq!(parse_token_lines("").unwrap(), []);
     }
 }

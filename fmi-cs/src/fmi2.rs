@@ -69,7 +69,8 @@ pub unsafe fn instantiate(
             models,
             "fmi2Instantiate",
             "fmuGUID",
-            |e| e.guid(),
+            // the method itself, not a closure: no shim of its own to page in
+            abi::Entry::guid,
             text(guid),
             logger,
             &resources,

@@ -67,7 +67,7 @@ pub unsafe fn instantiate_co_simulation(
             models,
             "fmi3InstantiateCoSimulation",
             "instantiationToken",
-            |e| e.instantiation_token(),
+            abi::Entry::instantiation_token,
             text(instantiation_token),
             logger,
             &resources,

@@ -20,6 +20,9 @@
 //!   which only `fmi2FreeInstance`, `fmi2Reset` and `fmi2SetFMUstate` are accepted.
 
 pub mod abi;
+// the parser the build script runs on FMI_CS_EMBEDDED_TOKENS (tested here)
+#[cfg(test)]
+mod embedded_tokens;
 pub mod fmi2;
 pub mod fmi3;
 mod instance;
