@@ -43,6 +43,9 @@ pub struct Platform {
     pub system_libraries: &'static [&'static str],
     /// How the binary can be run here for the instantiation check: natively, under Wine or qemu.
     pub runner: Runner,
+    /// Whether the link lays out the code of the first instantiation together
+    /// (`packaging/link/first-instantiate.ld`, an ELF linker script).
+    pub first_instantiate_layout: bool,
 }
 
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -71,6 +74,7 @@ pub const LINUX64: Platform = Platform {
         "librt.so.1",
     ],
     runner: Runner::Native,
+    first_instantiate_layout: true,
 };
 
 pub const WIN64: Platform = Platform {
@@ -92,6 +96,9 @@ pub const WIN64: Platform = Platform {
         "advapi32.dll",
     ],
     runner: Runner::Wine,
+    // PE: a linker script would replace mingw's whole layout, and Windows pages DLLs in
+    // differently; not measured here.
+    first_instantiate_layout: false,
 };
 
 pub const DARWIN64: Platform = Platform {
@@ -103,6 +110,7 @@ pub const DARWIN64: Platform = Platform {
     linker: Linker::Ld64Lld,
     system_libraries: &["/usr/lib/libSystem.B.dylib"],
     runner: Runner::None,
+    first_instantiate_layout: false,
 };
 
 pub const AARCH64_LINUX: Platform = Platform {
@@ -122,6 +130,9 @@ pub const AARCH64_LINUX: Platform = Platform {
         "librt.so.1",
     ],
     runner: Runner::Qemu,
+    // The same script would apply (GNU ld takes INSERT too), but the page-by-page check
+    // (tests/test_first_instantiate.py) runs natively only; not done.
+    first_instantiate_layout: false,
 };
 
 /// Every platform, the host first (its build is the one packaging loads).
@@ -451,8 +462,31 @@ pub fn cross_cargo(
             cmd.env("CARGO_PROFILE_RELEASE_STRIP", "false");
         }
     }
+    if platform.first_instantiate_layout {
+        let script = first_instantiate_script(root)?;
+        flags.push(format!("-Clink-arg=-Wl,-T,{}", script.display()));
+    }
     cmd.env(format!("CARGO_TARGET_{key}_RUSTFLAGS"), flags.join(" "));
     Ok(cmd)
+}
+
+/// `packaging/link/first-instantiate.ld`, copied to `target/link/` under a name carrying its
+/// content hash. Why a copy: cargo does not track files the linker reads, but it does track
+/// the flags, so an edited script changes the link argument that names it and the libraries
+/// are linked again.
+fn first_instantiate_script(root: &Path) -> Result<PathBuf, String> {
+    use sha2::{Digest, Sha256};
+    let source = root.join("packaging/link/first-instantiate.ld");
+    let text = std::fs::read(&source).map_err(|e| format!("{}: {e}", source.display()))?;
+    let digest = Sha256::digest(&text);
+    let hex: String = digest[..6].iter().map(|b| format!("{b:02x}")).collect();
+    let dir = root.join("target/link");
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    let copy = dir.join(format!("first-instantiate-{hex}.ld"));
+    if std::fs::read(&copy).ok().as_deref() != Some(&text[..]) {
+        std::fs::write(&copy, &text).map_err(|e| format!("{}: {e}", copy.display()))?;
+    }
+    Ok(copy)
 }
 
 fn cross_build(
