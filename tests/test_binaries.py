@@ -8,7 +8,7 @@ import zipfile
 
 import pytest
 
-from conftest import all_fmus, all_fmus3
+from conftest import ROOT, all_fmus, all_fmus3
 
 FMI2_CS = {
     "fmi2GetTypesPlatform", "fmi2GetVersion", "fmi2SetDebugLogging", "fmi2Instantiate",
@@ -92,3 +92,41 @@ def test_needs_nothing_beyond_the_c_runtime(binaries, name):
                              capture_output=True, text=True, check=True).stdout
     needed = set(re.findall(r"\(NEEDED\)\s+Shared library: \[([^\]]+)\]", dynamic))
     assert needed and needed <= C_RUNTIME, needed
+
+
+# How far from the start of a library's executable segment the first instantiation after a
+# load may run code: the 64 KiB window around .init, which the loader pages in, and at most
+# one more. Linked in input order, that code lay across ~12 such windows of the text, one
+# page fault each (packaging/link/first-instantiate.ld says why it is laid out together).
+FIRST_INSTANTIATE_CODE_SPAN = 96 * 1024
+
+
+@pytest.fixture(scope="module")
+def first_touch(tmp_path_factory):
+    exe = tmp_path_factory.mktemp("first_touch") / "first_touch"
+    subprocess.run(["gcc", "-O2", "-Wall", "-o", str(exe), str(ROOT / "tests" / "first_touch.c"),
+                    "-ldl"], check=True)
+    return exe
+
+
+def description_attribute(fmu, name):
+    with zipfile.ZipFile(fmu) as z:
+        text = z.read("modelDescription.xml").decode()
+    return re.search(rf'\b{name}="([^"]*)"', text).group(1)
+
+
+@pytest.mark.parametrize("fmu", FMUS, ids=[f.stem for f in FMUS])
+def test_first_instantiate_runs_code_laid_out_together(binaries, first_touch, fmu):
+    """The pages the first fmi2Instantiate + fmi2FreeInstance and fmi3InstantiateCoSimulation
+    + fmi3FreeInstance after a load touch, found page by page (tests/first_touch.c)."""
+    guid = description_attribute(fmu, "guid")
+    token = description_attribute(fmu.parent / "3.0" / fmu.name, "instantiationToken")
+    report = subprocess.run([str(first_touch), str(binaries[(2, fmu.stem)]), guid, token],
+                            capture_output=True, text=True, check=True).stdout.split("\n")
+    code_start = min(int(line.split()[2], 16) for line in report if line.startswith("segment x"))
+    code = sorted(int(line.split()[2], 16) for line in report if line.startswith("touched x"))
+    beyond = [hex(page) for page in code if page - code_start >= FIRST_INSTANTIATE_CODE_SPAN]
+    assert code and not beyond, (
+        f"{len(code)} code pages touched, {len(beyond)} of them {FIRST_INSTANTIATE_CODE_SPAN // 1024}"
+        f" KiB or more past the executable segment's start {hex(code_start)}: {beyond}. A"
+        " function the path calls that packaging/link/first-instantiate.ld does not name?")
