@@ -4,6 +4,10 @@
 //! library (the bound: what loading costs before any model code runs), timed in
 //! interleaved rounds of the same run.
 //!
+//! Beside the first instantiate, the minor page faults it adds to a load (counted from
+//! `/proc/self/stat`): after a load each first touch of a page of the library's code is one,
+//! and on a VM they are most of that call's cost.
+//!
 //! The last column adds `fmi2SetupExperiment` and entering and leaving initialization mode
 //! with the defaults (a plant builds its mechanism there): what a run pays before its first
 //! step, beyond the load.
@@ -48,11 +52,32 @@ fn per_cycle_us(mut f: impl FnMut()) -> f64 {
     started.elapsed().as_secs_f64() * 1e6 / CYCLES as f64
 }
 
+/// The process's minor page faults so far (`/proc/self/stat`, field 10): a fault is most of
+/// what a first touch of the library's code costs after a load.
+fn minor_faults() -> f64 {
+    let stat = std::fs::read_to_string("/proc/self/stat").unwrap_or_default();
+    // the fields after the command name, which is in parentheses and may hold spaces
+    let after_name = stat.rsplit_once(')').map_or("", |(_, rest)| rest);
+    after_name
+        .split_whitespace()
+        .nth(7)
+        .and_then(|f| f.parse().ok())
+        .unwrap_or(f64::NAN)
+}
+
+fn faults_per_cycle(mut f: impl FnMut()) -> f64 {
+    let before = minor_faults();
+    for _ in 0..CYCLES {
+        f();
+    }
+    (minor_faults() - before) / CYCLES as f64
+}
+
 fn main() {
     println!("{}\n", fmi_cs_testing::host_line());
     let root = workspace_root();
-    println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | warm instantiate + free [µs] | first instantiate + initialization [µs] |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | its page faults | warm instantiate + free [µs] | first instantiate + initialization [µs] |");
+    println!("|---|---|---|---|---|---|---|---|");
     for krate in ["fmu-plant", "fmu-damper", "fmu-controller", "fmu-road"] {
         let file = library_file_name(krate);
         let describe = described_library(&root.join("target/describe"), krate);
@@ -104,8 +129,12 @@ fn main() {
                         .map(|_| per_cycle_us(|| load_only(path)))
                         .fold(f64::INFINITY, f64::min);
                 drop(resident);
+                // the page faults the first instantiate + free adds to a load (the same in
+                // every round: counted once)
+                let faults = faults_per_cycle(|| check_binary_accepts(path, model).unwrap())
+                    - faults_per_cycle(|| load_only(path));
                 println!(
-                    "| {krate} ({kind}) | {} | {figure:.1} | {bound:.1} | {:.1} | {warm:.1} | {:.1} |",
+                    "| {krate} ({kind}) | {} | {figure:.1} | {bound:.1} | {:.1} | {faults:.1} | {warm:.1} | {:.1} |",
                     model.model_identifier,
                     figure - bound,
                     initialized - bound
