@@ -22,7 +22,7 @@
 
 use packaging::{
     check_binary_accepts, describe_library, described_library, instantiate_and_initialize,
-    library_file_name, workspace_root,
+    library_file_name, timed_first_instantiate, workspace_root,
 };
 use std::path::Path;
 use std::time::Instant;
@@ -76,8 +76,8 @@ fn faults_per_cycle(mut f: impl FnMut()) -> f64 {
 fn main() {
     println!("{}\n", fmi_cs_testing::host_line());
     let root = workspace_root();
-    println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | its page faults | warm instantiate + free [µs] | first instantiate + initialization [µs] |");
-    println!("|---|---|---|---|---|---|---|---|");
+    println!("| library | model | dlopen + fmi2Instantiate + free + dlclose [µs] | dlopen + dlsym + dlclose bound [µs] | first instantiate [µs] | the same, timed around the two calls [µs] | its page faults | warm instantiate + free [µs] | first instantiate + initialization [µs] |");
+    println!("|---|---|---|---|---|---|---|---|---|");
     for krate in ["fmu-plant", "fmu-damper", "fmu-controller", "fmu-road"] {
         let file = library_file_name(krate);
         let describe = described_library(&root.join("target/describe"), krate);
@@ -105,12 +105,18 @@ fn main() {
                 shown.push(models.last().unwrap());
             }
             for model in shown {
-                let (mut figure, mut bound, mut initialized) =
-                    (f64::INFINITY, f64::INFINITY, f64::INFINITY);
+                let (mut figure, mut bound, mut initialized, mut timed) =
+                    (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
                 for _ in 0..ROUNDS {
                     figure =
                         figure.min(per_cycle_us(|| check_binary_accepts(path, model).unwrap()));
                     bound = bound.min(per_cycle_us(|| load_only(path)));
+                    // the two calls alone after each load: not a difference of two figures
+                    // ten times its size, which the machine's drift blurs by ±10 µs
+                    for _ in 0..CYCLES {
+                        let took = timed_first_instantiate(path, model).unwrap();
+                        timed = timed.min(took.as_secs_f64() * 1e6);
+                    }
                     // what a master's run pays before its first step, after a load (FMPy
                     // loads the library for every run): instantiate and initialize
                     initialized = initialized.min(per_cycle_us(|| {
@@ -134,7 +140,7 @@ fn main() {
                 let faults = faults_per_cycle(|| check_binary_accepts(path, model).unwrap())
                     - faults_per_cycle(|| load_only(path));
                 println!(
-                    "| {krate} ({kind}) | {} | {figure:.1} | {bound:.1} | {:.1} | {faults:.1} | {warm:.1} | {:.1} |",
+                    "| {krate} ({kind}) | {} | {figure:.1} | {bound:.1} | {:.1} | {timed:.1} | {faults:.1} | {warm:.1} | {:.1} |",
                     model.model_identifier,
                     figure - bound,
                     initialized - bound

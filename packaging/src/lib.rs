@@ -212,6 +212,15 @@ type FreeFn = unsafe extern "C" fn(*mut c_void);
 
 /// Instantiate `model` from the shipped library with the GUID of its description.
 pub fn check_binary_accepts(path: &Path, model: &Described) -> Result<(), String> {
+    instantiate_shipped(path, model, false).map(|_| ())
+}
+
+/// [`check_binary_accepts`], returning how long `fmi2Instantiate` + `fmi2FreeInstance`
+/// took, timed around the two calls themselves (the load and unload excluded).
+pub fn timed_first_instantiate(
+    path: &Path,
+    model: &Described,
+) -> Result<std::time::Duration, String> {
     instantiate_shipped(path, model, false)
 }
 
@@ -219,13 +228,19 @@ pub fn check_binary_accepts(path: &Path, model: &Described) -> Result<(), String
 /// (`fmi2SetupExperiment`, `fmi2EnterInitializationMode`, `fmi2ExitInitializationMode`)
 /// before freeing it: what a master's run pays before its first step.
 pub fn instantiate_and_initialize(path: &Path, model: &Described) -> Result<(), String> {
-    instantiate_shipped(path, model, true)
+    instantiate_shipped(path, model, true).map(|_| ())
 }
 
 type SetupExperimentFn = unsafe extern "C" fn(*mut c_void, i32, f64, f64, i32, f64) -> i32;
 type ModeFn = unsafe extern "C" fn(*mut c_void) -> i32;
 
-fn instantiate_shipped(path: &Path, model: &Described, initialize: bool) -> Result<(), String> {
+/// Load, instantiate (and initialize), free, unload; the time from just before
+/// `fmi2Instantiate` to just after `fmi2FreeInstance`.
+fn instantiate_shipped(
+    path: &Path,
+    model: &Described,
+    initialize: bool,
+) -> Result<std::time::Duration, String> {
     // SAFETY: our own FMU library.
     let lib = unsafe { libloading::Library::new(path) }.map_err(|e| e.to_string())?;
     // SAFETY: FMI 2.0 signatures.
@@ -246,6 +261,7 @@ fn instantiate_shipped(path: &Path, model: &Described, initialize: bool) -> Resu
     };
     let name = CString::new("packaging-check").unwrap();
     let guid = CString::new(model.guid.as_str()).map_err(|e| e.to_string())?;
+    let started = std::time::Instant::now();
     // SAFETY: valid arguments per FMI 2.0.
     let c = unsafe {
         instantiate(
@@ -292,7 +308,8 @@ fn instantiate_shipped(path: &Path, model: &Described, initialize: bool) -> Resu
     }
     // SAFETY: instance from this library.
     unsafe { free(c) };
-    outcome
+    let took = started.elapsed();
+    outcome.map(|()| took)
 }
 
 type Log3 = unsafe extern "C" fn(*mut c_void, i32, *const c_char, *const c_char);
