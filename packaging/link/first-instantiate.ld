@@ -6,8 +6,9 @@
  * 64 KiB around it). Linked in input order, the ~25 KiB that instantiation runs lay across
  * ~12 such windows of a 1 MiB text, and the faults were most of the first instantiate's
  * cost (4-6 us each on a VM; 45-70 us in all). Packaging passes this script to the linux64
- * link (`-T`, augmenting the default layout through INSERT); `packaging`'s test
- * `first_instantiate_code_lies_together` checks the shipped libraries for it, page by page.
+ * link (`-T`, augmenting the default layout through INSERT);
+ * tests/test_binaries.py::test_first_instantiate_runs_code_laid_out_together checks every
+ * shipped linux64 library for it, page by page (tests/first_touch.c).
  *
  * Patterns name input sections (`.text.<mangled symbol>`, one per function) without the
  * hashes that change with the compiler: legacy `_ZN...17h<hash>E`, v0 `Cs<hash>_` crate

@@ -131,7 +131,7 @@ pub const AARCH64_LINUX: Platform = Platform {
     ],
     runner: Runner::Qemu,
     // The same script would apply (GNU ld takes INSERT too), but the page-by-page check
-    // (tests/test_first_instantiate.py) runs natively only; not done.
+    // (tests/test_binaries.py, tests/first_touch.c) runs natively only; not done.
     first_instantiate_layout: false,
 };
 
