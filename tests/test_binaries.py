@@ -6,6 +6,7 @@ import re
 import subprocess
 import zipfile
 
+import fmpy
 import pytest
 
 from conftest import ROOT, all_fmus, all_fmus3
@@ -109,18 +110,12 @@ def first_touch(tmp_path_factory):
     return exe
 
 
-def description_attribute(fmu, name):
-    with zipfile.ZipFile(fmu) as z:
-        text = z.read("modelDescription.xml").decode()
-    return re.search(rf'\b{name}="([^"]*)"', text).group(1)
-
-
 @pytest.mark.parametrize("fmu", FMUS, ids=[f.stem for f in FMUS])
 def test_first_instantiate_runs_code_laid_out_together(binaries, first_touch, fmu):
     """The pages the first fmi2Instantiate + fmi2FreeInstance and fmi3InstantiateCoSimulation
     + fmi3FreeInstance after a load touch, found page by page (tests/first_touch.c)."""
-    guid = description_attribute(fmu, "guid")
-    token = description_attribute(fmu.parent / "3.0" / fmu.name, "instantiationToken")
+    guid = fmpy.read_model_description(str(fmu)).guid
+    token = fmpy.read_model_description(str(fmu.parent / "3.0" / fmu.name)).instantiationToken
     report = subprocess.run([str(first_touch), str(binaries[(2, fmu.stem)]), guid, token],
                             capture_output=True, text=True, check=True).stdout.split("\n")
     code_start = min(int(line.split()[2], 16) for line in report if line.startswith("segment x"))
