@@ -108,15 +108,14 @@ fn main() {
                 let (mut figure, mut bound, mut initialized, mut timed) =
                     (f64::INFINITY, f64::INFINITY, f64::INFINITY, f64::INFINITY);
                 for _ in 0..ROUNDS {
-                    figure =
-                        figure.min(per_cycle_us(|| check_binary_accepts(path, model).unwrap()));
-                    bound = bound.min(per_cycle_us(|| load_only(path)));
-                    // the two calls alone after each load: not a difference of two figures
-                    // ten times its size, which the machine's drift blurs by ±10 µs
-                    for _ in 0..CYCLES {
+                    // each cycle also times the two calls alone after its load: not a
+                    // difference of two figures ten times its size, which the machine's
+                    // drift blurs by ±10 µs
+                    figure = figure.min(per_cycle_us(|| {
                         let took = timed_first_instantiate(path, model).unwrap();
                         timed = timed.min(took.as_secs_f64() * 1e6);
-                    }
+                    }));
+                    bound = bound.min(per_cycle_us(|| load_only(path)));
                     // what a master's run pays before its first step, after a load (FMPy
                     // loads the library for every run): instantiate and initialize
                     initialized = initialized.min(per_cycle_us(|| {
